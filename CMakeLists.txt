@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.18)
+project(swarmnav LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(SWARMNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SWARMNAV_BUILD_BENCH "Build the swarm_bench binary" ON)
+option(SWARMNAV_BUILD_PYTHON "Build the Python extension swarmnav._core" OFF)
+option(SWARMNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(box2d 2.4 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# Bit-for-bit results across thread counts and builds: no FMA contraction, no fast-math.
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+if(SWARMNAV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(cpp)
+
+if(SWARMNAV_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+
+if(SWARMNAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

@@ -1,0 +1,13 @@
+// The extension module swarmnav._core: a thin layer; the Python package wraps it.
+#include <pybind11/pybind11.h>
+
+namespace py = pybind11;
+
+void register_world(py::module_& m);
+void register_controller(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "swarmnav engine (C++): world, sensing, controllers";
+  register_controller(m);
+  register_world(m);
+}

@@ -1,0 +1,259 @@
+// The World: vectorised robot creation, zero-copy read-only state views, step(n) without the GIL.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <stdexcept>
+
+#include "swarmnav/world.hpp"
+
+namespace py = pybind11;
+using namespace swarmnav;
+
+namespace {
+
+using Points = Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>>;
+
+std::vector<Vec2> toPoints(const Points& pts) {
+  std::vector<Vec2> out;
+  for (Eigen::Index k = 0; k < pts.rows(); ++k) out.emplace_back(pts(k, 0), pts(k, 1));
+  return out;
+}
+
+/// A read-only N×2 view of engine memory that keeps `owner` alive.
+py::array_t<double> stateView(const double* data, int n, py::handle owner) {
+  py::array_t<double> a({static_cast<py::ssize_t>(n), py::ssize_t(2)},
+                        {py::ssize_t(2 * sizeof(double)), py::ssize_t(sizeof(double))}, data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+template <class T>
+py::array_t<T> copyArray(const std::vector<T>& v, std::vector<py::ssize_t> shape) {
+  py::array_t<T> a(shape);
+  if (!v.empty()) std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(T));
+  return a;
+}
+
+void checkLength(const char* what, py::ssize_t got, py::ssize_t want) {
+  if (got != want)
+    throw std::invalid_argument(std::string(what) + ": expected " + std::to_string(want) + " rows, got " +
+                                std::to_string(got));
+}
+
+/// Runs n steps with the GIL released, taking it back every 50 ms to honour Ctrl-C.
+std::int64_t stepWithSignals(World& w, std::int64_t n) {
+  if (n < 0) throw std::invalid_argument("step: n must be >= 0");
+  using Clock = std::chrono::steady_clock;
+  std::int64_t done = 0;
+  while (done < n) {
+    std::int64_t ran = 0;
+    {
+      py::gil_scoped_release release;
+      const auto until = Clock::now() + std::chrono::milliseconds(50);
+      ran = w.step(n - done, [&] { return Clock::now() < until; });
+    }
+    done += ran;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  }
+  return done;
+}
+
+}  // namespace
+
+void register_world(py::module_& m) {
+  py::class_<World>(m, "World", "The simulated world (robots, obstacles, the synchronous step).")
+      .def(py::init([](double dt, int threads, int record_every, bool record_velocities, bool introspection,
+                       bool line_of_sight, bool robot_bodies) {
+             WorldDef d;
+             d.dt = dt;
+             d.threads = threads;
+             d.record_every = record_every;
+             d.record_velocities = record_velocities;
+             d.introspection = introspection;
+             d.line_of_sight = line_of_sight;
+             d.robot_bodies = robot_bodies;
+             return std::make_unique<World>(d);
+           }),
+           py::arg("dt") = 0.03, py::arg("threads") = 0, py::arg("record_every") = 1,
+           py::arg("record_velocities") = true, py::arg("introspection") = false, py::arg("line_of_sight") = true,
+           py::arg("robot_bodies") = true)
+      .def("add_circle",
+           [](World& w, const Vec2& c, double r, const std::string& name) {
+             return w.addObstacle(ObstacleDef::circle(c, r, name));
+           },
+           py::arg("center"), py::arg("radius"), py::arg("name") = "")
+      .def("add_box",
+           [](World& w, const Vec2& c, const Vec2& size, double angle, const std::string& name) {
+             return w.addObstacle(ObstacleDef::box(c, size, angle, name));
+           },
+           py::arg("center"), py::arg("size"), py::arg("angle") = 0.0, py::arg("name") = "",
+           "A box; angle in radians.")
+      .def("add_polygon",
+           [](World& w, const Points& pts, const std::string& name) {
+             return w.addObstacle(ObstacleDef::polygon(toPoints(pts), name));
+           },
+           py::arg("points"), py::arg("name") = "")
+      .def("add_wall",
+           [](World& w, const Points& pts, double thickness, const std::string& name) {
+             return w.addObstacle(ObstacleDef::wall(toPoints(pts), thickness, name));
+           },
+           py::arg("points"), py::arg("thickness"), py::arg("name") = "")
+      .def("add_robots",
+           [](World& w, const Points& position, const Eigen::Ref<const Eigen::VectorXd>& radius,
+              const Eigen::Ref<const Eigen::VectorXd>& max_speed, const Eigen::Ref<const Eigen::VectorXd>& vision,
+              const Eigen::Ref<const Eigen::VectorXi>& rays, const Eigen::Ref<const Eigen::VectorXi>& group,
+              const Points& target, const Eigen::Ref<const Eigen::VectorXd>& goal_radius) {
+             const py::ssize_t n = position.rows();
+             checkLength("radius", radius.size(), n);
+             checkLength("max_speed", max_speed.size(), n);
+             checkLength("vision_radius", vision.size(), n);
+             checkLength("rays", rays.size(), n);
+             checkLength("group", group.size(), n);
+             checkLength("target", target.rows(), n);
+             checkLength("goal_radius", goal_radius.size(), n);
+             for (py::ssize_t i = 0; i < n; ++i) {
+               RobotDef r;
+               r.position = Vec2(position(i, 0), position(i, 1));
+               r.radius = radius[i];
+               r.max_speed = max_speed[i];
+               r.vision_radius = vision[i];
+               r.rays = rays[i];
+               r.group = group[i];
+               r.target = Vec2(target(i, 0), target(i, 1));
+               r.goal_radius = goal_radius[i];
+               w.addRobot(r);
+             }
+             return w.robotCount();
+           },
+           py::arg("position"), py::arg("radius"), py::arg("max_speed"), py::arg("vision_radius"), py::arg("rays"),
+           py::arg("group"), py::arg("target"), py::arg("goal_radius"), "Adds N robots from arrays; returns the count.")
+      .def("add_robot",
+           [](World& w, const Vec2& position, const Vec2& target, double radius, double max_speed, double vision,
+              int rays, int group, double goal_radius, const Vec2& velocity) {
+             RobotDef r;
+             r.position = position;
+             r.velocity = velocity;
+             r.target = target;
+             r.radius = radius;
+             r.max_speed = max_speed;
+             r.vision_radius = vision;
+             r.rays = rays;
+             r.group = group;
+             r.goal_radius = goal_radius;
+             return w.addRobot(r);
+           },
+           py::arg("position"), py::arg("target"), py::arg("radius") = 0.25, py::arg("max_speed") = 2.0,
+           py::arg("vision_radius") = 4.0, py::arg("rays") = 32, py::arg("group") = 0, py::arg("goal_radius") = 2.0,
+           py::arg("velocity") = Vec2(0.0, 0.0))
+      .def("set_controller", &World::setController, py::arg("controller"))
+      .def("check_start", &World::checkStart, "Raises ValueError naming the first pair that overlaps at the start.")
+      .def("step", &stepWithSignals, py::arg("n") = 1,
+           "Runs n steps with the GIL released; Ctrl-C stops it within 50 ms (KeyboardInterrupt).")
+      .def_property_readonly("positions", [](py::object self) {
+        const World& w = self.cast<const World&>();
+        return stateView(w.positions(), w.robotCount(), self);
+      }, "Read-only N×2 view of the positions (no copy), m.")
+      .def_property_readonly("velocities", [](py::object self) {
+        const World& w = self.cast<const World&>();
+        return stateView(w.velocities(), w.robotCount(), self);
+      }, "Read-only N×2 view of the velocities (no copy), m/s.")
+      .def_property_readonly("robot_count", &World::robotCount)
+      .def_property_readonly("obstacle_count", &World::obstacleCount)
+      .def_property_readonly("threads", &World::threadCount)
+      .def_property_readonly("dt", &World::dt)
+      .def_property_readonly("time", &World::time)
+      .def_property_readonly("step_count", &World::stepCount)
+      .def_property_readonly("arrival_steps", [](const World& w) {
+        const auto& a = w.arrivalSteps();
+        std::vector<std::int64_t> v = a.empty() ? std::vector<std::int64_t>(w.robotCount(), -1) : a;
+        return copyArray(v, {static_cast<py::ssize_t>(v.size())});
+      })
+      .def_property_readonly("collisions", [](const World& w) {
+        const auto& c = w.collisions();
+        std::vector<std::int64_t> flat;
+        for (const auto& e : c) flat.insert(flat.end(), {e.step, e.with_obstacle ? 1 : 0, e.a, e.b});
+        return copyArray(flat, {static_cast<py::ssize_t>(c.size()), 4});
+      }, "Collision onsets as a K×4 array: step, with_obstacle (0/1), robot, other robot or obstacle.")
+      .def_property_readonly("outcome", [](const World& w) {
+        const Outcome& o = w.outcome();
+        py::dict d;
+        d["steps"] = o.steps;
+        d["arrived"] = o.arrived;
+        d["robot_robot"] = o.robot_robot_collisions;
+        d["robot_obstacle"] = o.robot_obstacle_collisions;
+        d["min_clearance_robot_robot"] = o.min_clearance_robot_robot < 1e299 ? py::object(py::float_(o.min_clearance_robot_robot)) : py::object(py::none());
+        d["min_clearance_robot_obstacle"] = o.min_clearance_robot_obstacle < 1e299 ? py::object(py::float_(o.min_clearance_robot_obstacle)) : py::object(py::none());
+        return d;
+      })
+      .def_property_readonly("phase_times", [](const World& w) {
+        const PhaseTimes& t = w.phaseTimes();
+        py::dict d;
+        d["sense"] = t.sense;
+        d["decide"] = t.decide;
+        d["commit"] = t.commit;
+        d["monitor"] = t.monitor;
+        return d;
+      })
+      .def_property_readonly("mean_neighbours", &World::meanNeighbours)
+      .def_property_readonly("mean_ray_hits", &World::meanRayHits)
+      .def_property_readonly("event_names", &World::eventNames)
+      .def_property_readonly("frame_count", &World::frameCount)
+      .def("frame_positions", [](const World& w) {
+        return copyArray(w.framePositions(), {w.frameCount(), w.robotCount(), 2});
+      }, "Recorded positions, frames × N × 2 (a copy).")
+      .def("frame_velocities", [](const World& w) {
+        const auto& v = w.frameVelocities();
+        return copyArray(v, {v.empty() ? 0 : w.frameCount(), w.robotCount(), 2});
+      })
+      .def("frame_times", [](const World& w) { return copyArray(w.frameTimes(), {w.frameCount()}); })
+      .def("frame_introspection", [](const World& w) {
+        py::dict d;
+        const py::ssize_t f = w.frameEvents().empty() ? 0 : w.frameCount();
+        const py::ssize_t n = w.robotCount();
+        d["event"] = copyArray(w.frameEvents(), {f, n});
+        d["weights"] = copyArray(w.frameWeights(), {f, n, 4});
+        d["terms"] = copyArray(w.frameTerms(), {f, n, 4, 2});
+        d["force"] = copyArray(w.frameForces(), {f, n, 2});
+        return d;
+      }, "Per frame and robot: event index, weights (α β γ δ), terms (target, group, obstacle, damping), force.")
+      .def("recording_bytes", &World::recordingBytes, py::arg("steps"))
+      .def("sight_pairs", [](const World& w, const Points& positions) {
+        checkLength("positions", positions.rows(), w.robotCount());
+        Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> copy = positions;
+        const auto pairs = w.sightPairs(copy.data());
+        std::vector<int> flat;
+        for (const auto& p : pairs) flat.insert(flat.end(), {p.first, p.second});
+        return copyArray(flat, {static_cast<py::ssize_t>(pairs.size()), 2});
+      }, py::arg("positions"), "Pairs (i<j) of robots that see each other at the given positions.")
+      .def("perception", [](World& w, int i) {
+        const Perception p = w.perceptionOf(i);
+        py::dict d;
+        std::vector<double> nb, ob;
+        std::vector<int> rays;
+        for (const auto& r : p.neighbours) nb.insert(nb.end(), {r.offset.x(), r.offset.y(), r.relative_velocity.x(), r.relative_velocity.y()});
+        for (const auto& r : p.obstacles) { ob.insert(ob.end(), {r.offset.x(), r.offset.y()}); rays.push_back(r.ray); }
+        d["position"] = p.position;
+        d["velocity"] = p.velocity;
+        d["target"] = p.target;
+        d["neighbours"] = copyArray(nb, {static_cast<py::ssize_t>(p.neighbours.size), 4});
+        d["obstacles"] = copyArray(ob, {static_cast<py::ssize_t>(p.obstacles.size), 2});
+        d["rays"] = copyArray(rays, {static_cast<py::ssize_t>(rays.size())});
+        return d;
+      }, py::arg("robot"), "Robot i's perception record at the current state (neighbours: offset, relative velocity).")
+      .def("memory", [](const World& w, int i) {
+        const auto& ms = w.memories();
+        if (i < 0 || i >= static_cast<int>(ms.size())) throw std::out_of_range("robot index out of range (or not started)");
+        const RobotMemory& m = ms[i];
+        py::dict d;
+        d["avoid_side"] = m.avoid_side;
+        d["trapped"] = m.trapped;
+        d["arrived"] = m.arrived;
+        d["average_speed"] = m.average_speed;
+        d["since_progress"] = m.since_progress;
+        return d;
+      }, py::arg("robot"));
+}

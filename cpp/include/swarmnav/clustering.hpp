@@ -1,0 +1,40 @@
+#pragma once
+/// @file clustering.hpp
+/// The obstacle-clustering agent (paper 2.4, SPEC 4.4): merges distance vectors that are closer
+/// in angle than a threshold into virtual obstacles, until no pair is below the threshold.
+#include <vector>
+
+#include "swarmnav/perception.hpp"
+
+namespace swarmnav {
+
+/// How two merged vectors are averaged.
+enum class ClusterAveraging : int {
+  Plain = 0,    ///< (a + b)/2: chains along a whole wall once the threshold exceeds ~2 ray spacings
+  Weighted = 1  ///< count-weighted mean of the member hits: clusters stay some 30° wide
+};
+/// Which distance a virtual obstacle keeps for the potential force.
+enum class ClusterDistance : int {
+  Nearest = 0,  ///< the nearest member hit (a flat wall is not pushed farther away)
+  Average = 1   ///< the length of the averaged vector
+};
+
+/// One virtual obstacle.
+struct VirtualObstacle {
+  Vec2 mean{0.0, 0.0};     ///< the averaged distance vector, m
+  Vec2 nearest{0.0, 0.0};  ///< the nearest member hit, m
+  double distance = 0.0;   ///< the distance kept (ClusterDistance), m
+  int count = 0;           ///< member hits
+};
+
+/// Clusters one robot's readings (given in ray order, i.e. by increasing angle).
+/// Merge order: always the pair with the smallest angle first (it is always a pair of
+/// angular neighbours, so the clusters stay in angular order).
+/// @param threshold merge angle, radians
+void clusterObstacles(Span<ObstacleReading> readings, double threshold, ClusterAveraging averaging,
+                      ClusterDistance distance, std::vector<VirtualObstacle>& out);
+
+/// Angle between two vectors in [0, π].
+double angleBetween(const Vec2& a, const Vec2& b);
+
+}  // namespace swarmnav

@@ -1,0 +1,516 @@
+// The world: owns robots, obstacles and their Box2D mirrors, and runs one synchronous step as
+// sense (perception records from a snapshot) → decide (one controller call per robot) →
+// commit (integrate and move) → monitor (arrivals, collision onsets, clearances) → record.
+#include "swarmnav/world.hpp"
+
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "geometry_checks.hpp"
+#include "neighbour_grid.hpp"
+#include "obstacle_world.hpp"
+#include "swarmnav/target_controller.hpp"
+#include "thread_pool.hpp"
+
+namespace swarmnav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+
+std::string str(const Vec2& p) {
+  std::ostringstream s;
+  s.precision(4);
+  s << "(" << p.x() << ", " << p.y() << ")";
+  return s.str();
+}
+
+const char* kTermNames[kTermCount] = {"target", "group", "obstacle", "damping"};
+
+/// Per-robot monitoring state: the overlaps seen after the previous step.
+struct OverlapState {
+  std::vector<int> robots;     // partners j > i currently overlapping
+  std::vector<int> obstacles;  // obstacle indices currently overlapping
+};
+
+}  // namespace
+
+struct World::Impl {
+  WorldDef def;
+  std::vector<RobotDef> robots;
+  std::vector<double> pos, vel;  // row-major N×2
+  std::vector<ObstacleDef> obstacles;
+  std::vector<ObstaclePiece> pieces;
+  ObstacleWorld obstacle_world;
+  std::shared_ptr<const Controller> controller = std::make_shared<TargetController>();
+  ThreadPool pool;
+
+  // Box2D mirror of the robots as kinematic bodies, in a world of their own.
+  std::unique_ptr<b2World> robot_world;
+  std::vector<b2Body*> bodies;
+
+  // Sense buffers, one per robot, reused every step (capacity stays allocated).
+  std::vector<std::vector<NeighbourReading>> neighbours;
+  std::vector<std::vector<ObstacleReading>> readings;
+  std::map<int, std::vector<Vec2>> ray_tables;  // ray count → unit directions
+  std::vector<const std::vector<Vec2>*> ray_table_of;
+  std::vector<RobotMemory> memories;
+  std::vector<Decision> decisions;
+  NeighbourGrid grid;
+  double cell = 1.0;
+
+  // Monitoring.
+  std::vector<OverlapState> overlaps;
+  std::vector<std::vector<CollisionEvent>> new_collisions;  // per robot, this step
+  std::vector<double> clear_rr, clear_ro;                   // per robot, this step
+  std::vector<std::int64_t> arrival;
+  std::vector<CollisionEvent> collisions;
+  Outcome outcome;
+  PhaseTimes times;
+
+  // Recording.
+  std::vector<double> frame_pos, frame_vel, frame_time;
+  std::vector<std::uint8_t> frame_event;
+  std::vector<float> frame_weights, frame_terms, frame_forces;
+  std::int64_t frames = 0;
+
+  std::int64_t step = 0;
+  bool started = false;
+
+  explicit Impl(const WorldDef& d) : def(d), pool(d.threads) {}
+
+  int n() const { return static_cast<int>(robots.size()); }
+  Vec2 q(int i) const { return Vec2(pos[2 * i], pos[2 * i + 1]); }
+  Vec2 p(int i) const { return Vec2(vel[2 * i], vel[2 * i + 1]); }
+
+  void start();
+  void senseRobot(int i, std::vector<int>& near);
+  void decideRobot(int i);
+  void commit();
+  void monitorRobot(int i, std::vector<int>& near);
+  void monitor();
+  void record();
+  Perception perception(int i) const;
+};
+
+World::World(const WorldDef& def) {
+  if (!(std::isfinite(def.dt) && def.dt > 0))
+    throw std::invalid_argument("world.dt: must be a finite number > 0 (got " + std::to_string(def.dt) + ")");
+  if (def.threads < 0 || def.threads > 1024)
+    throw std::invalid_argument("world.threads: must be 0 (all cores) to 1024 (got " +
+                                std::to_string(def.threads) + ")");
+  if (def.record_every < 0)
+    throw std::invalid_argument("world.record_every: must be >= 0 (got " +
+                                std::to_string(def.record_every) + ")");
+  impl_ = std::make_unique<Impl>(def);
+}
+
+World::~World() = default;
+
+int World::addObstacle(const ObstacleDef& def) {
+  if (impl_->started) throw std::logic_error("addObstacle: the world has already started");
+  ObstacleDef named = def;
+  const int index = static_cast<int>(impl_->obstacles.size());
+  if (named.name.empty()) named.name = "obstacles[" + std::to_string(index) + "]";
+  validateObstacle(named);
+  for (auto& piece : toPieces(named, index)) {
+    impl_->obstacle_world.add(piece, static_cast<int>(impl_->pieces.size()));
+    impl_->pieces.push_back(std::move(piece));
+  }
+  impl_->obstacles.push_back(std::move(named));
+  return index;
+}
+
+int World::addRobot(const RobotDef& r) {
+  if (impl_->started) throw std::logic_error("addRobot: the world has already started");
+  const int index = impl_->n();
+  const std::string who = "robot " + std::to_string(index);
+  auto bad = [&](const std::string& why) { throw std::invalid_argument(who + ": " + why); };
+  auto inRange = [](const Vec2& v) {
+    return finite(v) && std::abs(v.x()) < kMaxCoordinate && std::abs(v.y()) < kMaxCoordinate;
+  };
+  if (!inRange(r.position)) bad("position " + str(r.position) + " is not finite or beyond ±1e6 m");
+  if (!finite(r.velocity)) bad("velocity is not finite");
+  if (!inRange(r.target)) bad("target " + str(r.target) + " is not finite or beyond ±1e6 m");
+  if (!(std::isfinite(r.radius) && r.radius >= 0.01)) bad("radius must be >= 0.01 m (got " + std::to_string(r.radius) + ")");
+  if (!(std::isfinite(r.max_speed) && r.max_speed > 0)) bad("max_speed must be > 0 (got " + std::to_string(r.max_speed) + ")");
+  if (!(std::isfinite(r.vision_radius) && r.vision_radius > 0)) bad("vision_radius must be > 0 (got " + std::to_string(r.vision_radius) + ")");
+  if (!(std::isfinite(r.goal_radius) && r.goal_radius > 0)) bad("goal_radius must be > 0 (got " + std::to_string(r.goal_radius) + ")");
+  if (r.rays < 3 || r.rays > 4096) bad("rays must be 3 to 4096 (got " + std::to_string(r.rays) + ")");
+  if (r.group < 0) bad("group must be >= 0");
+  if (r.max_speed * impl_->def.dt >= r.radius)
+    bad("max_speed × dt = " + std::to_string(r.max_speed * impl_->def.dt) +
+        " m per step reaches the robot's radius " + std::to_string(r.radius) +
+        " m: collisions could be stepped over; lower dt or max_speed");
+  impl_->robots.push_back(r);
+  const Vec2 v0 = clampNorm(r.velocity, r.max_speed);
+  impl_->pos.insert(impl_->pos.end(), {r.position.x(), r.position.y()});
+  impl_->vel.insert(impl_->vel.end(), {v0.x(), v0.y()});
+  return index;
+}
+
+void World::setController(std::shared_ptr<const Controller> controller) {
+  if (!controller) throw std::invalid_argument("setController: controller is null");
+  impl_->controller = std::move(controller);
+}
+
+void World::checkStart() const {
+  const Impl& m = *impl_;
+  NeighbourGrid grid;
+  double cell = 0.02;
+  for (const auto& r : m.robots) cell = std::max(cell, 2 * r.radius);
+  grid.build(m.pos.data(), m.n(), cell);
+  std::vector<int> near;
+  for (int i = 0; i < m.n(); ++i) {
+    const Vec2 qi = m.q(i);
+    grid.forEachNear(qi, [&](int j) {
+      if (j <= i) return;
+      if ((m.q(j) - qi).norm() < m.robots[i].radius + m.robots[j].radius)
+        throw std::invalid_argument("robot " + std::to_string(i) + " at " + str(qi) + " overlaps robot " +
+                                    std::to_string(j) + " at " + str(m.q(j)) + " at the start");
+    });
+    m.obstacle_world.gather(qi, m.robots[i].radius, near);
+    for (int k : near)
+      if (signedDistance(m.pieces[k], qi) < m.robots[i].radius)
+        throw std::invalid_argument("robot " + std::to_string(i) + " at " + str(qi) + " overlaps " +
+                                    m.obstacles[m.pieces[k].obstacle].name + " at the start");
+  }
+}
+
+void World::Impl::start() {
+  const int N = n();
+  cell = 0.02;
+  for (const auto& r : robots) cell = std::max({cell, r.vision_radius, 2 * r.radius});
+  neighbours.resize(N);
+  readings.resize(N);
+  memories.resize(N);
+  decisions.resize(N);
+  overlaps.resize(N);
+  new_collisions.resize(N);
+  clear_rr.assign(N, 1e300);
+  clear_ro.assign(N, 1e300);
+  arrival.assign(N, -1);
+  ray_table_of.resize(N);
+  for (int i = 0; i < N; ++i) {
+    const int rays = robots[i].rays;
+    auto it = ray_tables.find(rays);
+    if (it == ray_tables.end()) {
+      std::vector<Vec2> dirs(rays);
+      for (int k = 0; k < rays; ++k) {
+        const double a = 2 * M_PI * k / rays;
+        dirs[k] = Vec2(std::cos(a), std::sin(a));
+      }
+      it = ray_tables.emplace(rays, std::move(dirs)).first;
+    }
+    ray_table_of[i] = &it->second;
+  }
+  if (def.robot_bodies) {
+    robot_world = std::make_unique<b2World>(b2Vec2(0.0f, 0.0f));
+    bodies.resize(N);
+    for (int i = 0; i < N; ++i) {
+      b2BodyDef bd;
+      bd.type = b2_kinematicBody;
+      bd.position.Set(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1]));
+      bd.linearVelocity.Set(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1]));
+      bd.userData.pointer = static_cast<uintptr_t>(i);
+      bodies[i] = robot_world->CreateBody(&bd);
+      b2CircleShape shape;
+      shape.m_radius = static_cast<float>(robots[i].radius);
+      bodies[i]->CreateFixture(&shape, 1.0f);
+    }
+  }
+  started = true;
+  grid.build(pos.data(), N, cell);
+  monitor();  // the start state counts too (it should be clean: checkStart)
+  record();
+}
+
+void World::Impl::senseRobot(int i, std::vector<int>& near) {
+  const RobotDef& r = robots[i];
+  const Vec2 qi = q(i), pi = p(i);
+  const double vision = r.vision_radius;
+  obstacle_world.gather(qi, vision, near);
+
+  auto& nb = neighbours[i];
+  nb.clear();
+  grid.forEachNear(qi, [&](int j) {
+    if (j == i) return;
+    const Vec2 d = q(j) - qi;
+    const double dist2 = d.squaredNorm();
+    if (dist2 > vision * vision || dist2 == 0.0) return;
+    if (def.line_of_sight && !near.empty() && obstacle_world.rayCast(near, qi, q(j)) <= 1.0) return;
+    nb.push_back({d, p(j) - pi, std::sqrt(dist2)});
+  });
+  // Canonical order, so that the sums in the controller never depend on robot indices.
+  std::sort(nb.begin(), nb.end(), [](const NeighbourReading& a, const NeighbourReading& b) {
+    return a.offset.x() != b.offset.x() ? a.offset.x() < b.offset.x() : a.offset.y() < b.offset.y();
+  });
+
+  auto& rd = readings[i];
+  rd.clear();
+  if (near.empty()) return;  // nothing within range: every ray would miss
+  const auto& dirs = *ray_table_of[i];
+  for (int k = 0; k < r.rays; ++k) {
+    const double f = obstacle_world.rayCast(near, qi, qi + dirs[k] * vision);
+    if (f <= 1.0) rd.push_back({dirs[k] * (f * vision), f * vision, k});
+  }
+}
+
+Perception World::Impl::perception(int i) const {
+  const RobotDef& r = robots[i];
+  Perception pc;
+  pc.position = q(i);
+  pc.velocity = p(i);
+  pc.target = r.target;
+  pc.goal_radius = r.goal_radius;
+  pc.radius = r.radius;
+  pc.max_speed = r.max_speed;
+  pc.vision_radius = r.vision_radius;
+  pc.rays = r.rays;
+  pc.dt = def.dt;
+  pc.neighbours = {neighbours[i].data(), neighbours[i].size()};
+  pc.obstacles = {readings[i].data(), readings[i].size()};
+  return pc;
+}
+
+void World::Impl::decideRobot(int i) { decisions[i] = controller->decide(perception(i), memories[i]); }
+
+void World::Impl::commit() {
+  const int N = n();
+  const double dt = def.dt;
+  for (int i = 0; i < N; ++i) {
+    const Decision& d = decisions[i];
+    if (!finite(d.force)) {
+      std::string culprit = "the total";
+      for (int t = 0; t < kTermCount; ++t)
+        if (!finite(d.terms[t]) || !std::isfinite(d.weights[t])) {
+          culprit = std::string("term '") + kTermNames[t] + "' = " + str(d.terms[t]);
+          break;
+        }
+      throw std::runtime_error("robot " + std::to_string(i) + " at step " + std::to_string(step + 1) +
+                               ": the force is not finite (" + culprit + ") at position " + str(q(i)));
+    }
+  }
+  // Semi-implicit Euler (SPEC section 2): p ← clamp(p + u·dt, v_max); q ← q + p·dt.
+  for (int i = 0; i < N; ++i) {
+    const Vec2 v = clampNorm(p(i) + decisions[i].force * dt, robots[i].max_speed);
+    vel[2 * i] = v.x();
+    vel[2 * i + 1] = v.y();
+    pos[2 * i] += v.x() * dt;
+    pos[2 * i + 1] += v.y() * dt;
+  }
+  if (robot_world) {
+    for (int i = 0; i < N; ++i)
+      bodies[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
+    robot_world->Step(static_cast<float>(dt), 1, 1);
+  }
+  ++step;
+}
+
+void World::Impl::monitorRobot(int i, std::vector<int>& near) {
+  const RobotDef& r = robots[i];
+  const Vec2 qi = q(i);
+  auto& st = overlaps[i];
+  auto& events = new_collisions[i];
+  events.clear();
+
+  std::vector<int> now;
+  double rr = 1e300;
+  grid.forEachNear(qi, [&](int j) {
+    if (j <= i) return;
+    const double gap = (q(j) - qi).norm() - r.radius - robots[j].radius;
+    rr = std::min(rr, gap);
+    if (gap < 0) now.push_back(j);
+  });
+  std::sort(now.begin(), now.end());
+  for (int j : now)
+    if (!std::binary_search(st.robots.begin(), st.robots.end(), j)) events.push_back({step, false, i, j});
+  st.robots.swap(now);
+  clear_rr[i] = rr;
+
+  now.clear();
+  double ro = 1e300;
+  obstacle_world.gather(qi, r.vision_radius, near);
+  for (int k : near) {
+    const double gap = signedDistance(pieces[k], qi) - r.radius;
+    ro = std::min(ro, gap);
+    if (gap < 0) now.push_back(pieces[k].obstacle);
+  }
+  std::sort(now.begin(), now.end());
+  now.erase(std::unique(now.begin(), now.end()), now.end());
+  for (int o : now)
+    if (!std::binary_search(st.obstacles.begin(), st.obstacles.end(), o)) events.push_back({step, true, i, o});
+  st.obstacles.swap(now);
+  clear_ro[i] = ro;
+
+  if (arrival[i] < 0 && (qi - r.target).norm() <= r.goal_radius) arrival[i] = step;
+}
+
+void World::Impl::monitor() {
+  pool.parallelFor(n(), [&](std::int64_t b, std::int64_t e) {
+    std::vector<int> near;
+    for (std::int64_t i = b; i < e; ++i) monitorRobot(static_cast<int>(i), near);
+  });
+  // Serial reduction in robot order: the log and the counters never depend on threads.
+  int arrived = 0;
+  for (int i = 0; i < n(); ++i) {
+    for (const auto& ev : new_collisions[i]) {
+      collisions.push_back(ev);
+      ++(ev.with_obstacle ? outcome.robot_obstacle_collisions : outcome.robot_robot_collisions);
+    }
+    outcome.min_clearance_robot_robot = std::min(outcome.min_clearance_robot_robot, clear_rr[i]);
+    outcome.min_clearance_robot_obstacle = std::min(outcome.min_clearance_robot_obstacle, clear_ro[i]);
+    arrived += arrival[i] >= 0;
+  }
+  outcome.arrived = arrived;
+  outcome.steps = step;
+}
+
+void World::Impl::record() {
+  if (def.record_every <= 0 || step % def.record_every != 0) return;
+  const int N = n();
+  frame_pos.insert(frame_pos.end(), pos.begin(), pos.end());
+  if (def.record_velocities) frame_vel.insert(frame_vel.end(), vel.begin(), vel.end());
+  frame_time.push_back(step * def.dt);
+  if (def.introspection) {
+    const bool fresh = step > 0;  // frame 0 has no decision behind it
+    for (int i = 0; i < N; ++i) {
+      const Decision d = fresh ? decisions[i] : Decision{};
+      frame_event.push_back(static_cast<std::uint8_t>(d.event));
+      for (int t = 0; t < kTermCount; ++t) frame_weights.push_back(static_cast<float>(d.weights[t]));
+      for (int t = 0; t < kTermCount; ++t) {
+        frame_terms.push_back(static_cast<float>(d.terms[t].x()));
+        frame_terms.push_back(static_cast<float>(d.terms[t].y()));
+      }
+      frame_forces.push_back(static_cast<float>(d.force.x()));
+      frame_forces.push_back(static_cast<float>(d.force.y()));
+    }
+  }
+  ++frames;
+}
+
+std::int64_t World::step(std::int64_t count, const std::function<bool()>& keep_going) {
+  Impl& m = *impl_;
+  if (!m.started) m.start();
+  std::int64_t done = 0;
+  for (; done < count; ++done) {
+    if (keep_going && !keep_going()) break;
+    const auto t0 = Clock::now();
+    m.pool.parallelFor(m.n(), [&](std::int64_t b, std::int64_t e) {
+      std::vector<int> near;
+      for (std::int64_t i = b; i < e; ++i) m.senseRobot(static_cast<int>(i), near);
+    });
+    const auto t1 = Clock::now();
+    m.pool.parallelFor(m.n(), [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t i = b; i < e; ++i) m.decideRobot(static_cast<int>(i));
+    });
+    const auto t2 = Clock::now();
+    m.commit();
+    const auto t3 = Clock::now();
+    m.grid.build(m.pos.data(), m.n(), m.cell);
+    m.monitor();
+    m.record();
+    const auto t4 = Clock::now();
+    m.times.sense += seconds(t0, t1);
+    m.times.decide += seconds(t1, t2);
+    m.times.commit += seconds(t2, t3);
+    m.times.monitor += seconds(t3, t4);
+  }
+  return done;
+}
+
+int World::robotCount() const { return impl_->n(); }
+int World::obstacleCount() const { return static_cast<int>(impl_->obstacles.size()); }
+int World::threadCount() const { return impl_->pool.size(); }
+double World::dt() const { return impl_->def.dt; }
+double World::time() const { return impl_->step * impl_->def.dt; }
+std::int64_t World::stepCount() const { return impl_->step; }
+const double* World::positions() const { return impl_->pos.data(); }
+const double* World::velocities() const { return impl_->vel.data(); }
+const std::vector<std::int64_t>& World::arrivalSteps() const { return impl_->arrival; }
+const std::vector<CollisionEvent>& World::collisions() const { return impl_->collisions; }
+const Outcome& World::outcome() const { return impl_->outcome; }
+const PhaseTimes& World::phaseTimes() const { return impl_->times; }
+const RobotDef& World::robot(int i) const { return impl_->robots.at(i); }
+const ObstacleDef& World::obstacle(int i) const { return impl_->obstacles.at(i); }
+const std::vector<ObstaclePiece>& World::obstaclePieces() const { return impl_->pieces; }
+const std::vector<RobotMemory>& World::memories() const { return impl_->memories; }
+
+Perception World::perceptionOf(int i) {
+  Impl& m = *impl_;
+  if (i < 0 || i >= m.n()) throw std::out_of_range("robot index " + std::to_string(i) + " out of range");
+  if (!m.started) m.start();
+  std::vector<int> near;
+  m.senseRobot(i, near);  // sense the current state: the next step re-senses everyone anyway
+  return m.perception(i);
+}
+
+std::vector<std::pair<int, int>> World::sightPairs(const double* positions) const {
+  const Impl& m = *impl_;
+  NeighbourGrid grid;
+  double cell = 0.02;
+  for (const auto& r : m.robots) cell = std::max(cell, r.vision_radius);
+  grid.build(positions, m.n(), cell);
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> near;
+  for (int i = 0; i < m.n(); ++i) {
+    const Vec2 qi(positions[2 * i], positions[2 * i + 1]);
+    bool gathered = false;
+    grid.forEachNear(qi, [&](int j) {
+      if (j <= i) return;
+      const Vec2 qj(positions[2 * j], positions[2 * j + 1]);
+      const double d = (qj - qi).norm();
+      if (d > std::max(m.robots[i].vision_radius, m.robots[j].vision_radius)) return;
+      if (m.def.line_of_sight) {
+        if (!gathered) m.obstacle_world.gather(qi, cell, near), gathered = true;
+        if (!near.empty() && m.obstacle_world.rayCast(near, qi, qj) <= 1.0) return;
+      }
+      pairs.emplace_back(i, j);
+    });
+  }
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+double World::meanNeighbours() const {
+  std::size_t s = 0;
+  for (const auto& v : impl_->neighbours) s += v.size();
+  return impl_->n() ? double(s) / impl_->n() : 0.0;
+}
+double World::meanRayHits() const {
+  std::size_t s = 0;
+  for (const auto& v : impl_->readings) s += v.size();
+  return impl_->n() ? double(s) / impl_->n() : 0.0;
+}
+
+std::int64_t World::frameCount() const { return impl_->frames; }
+const std::vector<double>& World::framePositions() const { return impl_->frame_pos; }
+const std::vector<double>& World::frameVelocities() const { return impl_->frame_vel; }
+const std::vector<double>& World::frameTimes() const { return impl_->frame_time; }
+const std::vector<std::uint8_t>& World::frameEvents() const { return impl_->frame_event; }
+const std::vector<float>& World::frameWeights() const { return impl_->frame_weights; }
+const std::vector<float>& World::frameTerms() const { return impl_->frame_terms; }
+const std::vector<float>& World::frameForces() const { return impl_->frame_forces; }
+std::vector<std::string> World::eventNames() const { return impl_->controller->eventNames(); }
+
+std::uint64_t World::recordingBytes(std::int64_t steps) const {
+  const Impl& m = *impl_;
+  if (m.def.record_every <= 0) return 0;
+  const std::uint64_t frames = static_cast<std::uint64_t>(steps / m.def.record_every + 1);
+  std::uint64_t per_robot = 16 + (m.def.record_velocities ? 16 : 0);
+  if (m.def.introspection) per_robot += 1 + 16 + 32 + 8;
+  return frames * (per_robot * static_cast<std::uint64_t>(m.n()) + 8);
+}
+
+}  // namespace swarmnav

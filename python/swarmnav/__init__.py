@@ -1,0 +1,1 @@
+"""swarmnav: local distributed navigation control for robot swarms."""

@@ -1,0 +1,7 @@
+find_package(GTest CONFIG REQUIRED)
+file(GLOB SWARMNAV_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(swarmnav_tests ${SWARMNAV_TEST_SOURCES})
+target_link_libraries(swarmnav_tests PRIVATE swarmnav_core GTest::gtest_main)
+target_include_directories(swarmnav_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+include(GoogleTest)
+gtest_discover_tests(swarmnav_tests DISCOVERY_TIMEOUT 60)
