@@ -1,1 +1,19 @@
-"""swarmnav: local distributed navigation control for robot swarms."""
+"""swarmnav: local distributed navigation control for robot swarms.
+
+A C++ engine (Box2D obstacles and ray-cast sensing, Eigen force math, threads) runs the
+controller of Terrones et al., "Local distributed control for multi-robot navigation";
+Python sets scenarios up, runs them, and analyses and plots the results.
+
+>>> import swarmnav
+>>> s = swarmnav.load_scenario("scenarios/paper-wall.yaml")            # doctest: +SKIP
+>>> r = swarmnav.run(s)                                                 # doctest: +SKIP
+>>> r.metrics["arrived"], r.positions.shape                             # doctest: +SKIP
+(9, (..., 9, 2))
+"""
+from ._engine import core as _core  # noqa: F401  (fails early, with build instructions)
+from .result import Result, load_run
+from .runner import build_world, run
+from .scenario import ScenarioError, load_scenario, parse_scenario
+
+__all__ = ["Result", "ScenarioError", "build_world", "load_run", "load_scenario", "parse_scenario", "run"]
+__version__ = "0.1.0"

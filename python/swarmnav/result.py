@@ -1,0 +1,130 @@
+"""A run's result: metrics (SPEC section 7), the recorded trajectory, and optional introspection.
+
+A run directory holds ``metrics.json``, ``scenario.json`` (the exact scenario that ran),
+``trajectory.npz`` and, when recorded, ``introspection.npz``; ``load_run`` reads it back.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from . import atomic
+from .scenario import Scenario, parse_scenario
+
+TERM_NAMES = ("target", "group", "obstacle", "damping")
+
+
+@dataclasses.dataclass(eq=False)
+class Result:
+    """What one run produced.
+
+    ``positions`` is frames × robots × 2 (frames every ``world.record_every`` steps, frame 0 =
+    start), ``times`` the frame times in s, ``arrival_step`` the step each robot first arrived
+    (−1: never), ``collisions`` a K×4 array (step, with_obstacle, robot, other robot or obstacle).
+    ``introspection`` (when asked for) maps ``event`` (F×N), ``weights`` (F×N×4: α β γ δ),
+    ``terms`` (F×N×4×2: target, group, obstacle, damping, unweighted), ``force`` (F×N×2) and
+    ``event_names``.
+    """
+
+    scenario: Scenario
+    metrics: dict
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: Optional[np.ndarray]
+    arrival_step: np.ndarray
+    collisions: np.ndarray
+    introspection: Optional[dict] = None
+    _sight_world: object = dataclasses.field(default=None, repr=False)
+
+    @property
+    def robots(self):
+        """Per-robot parameters (radius, vision_radius, group, target, goal_radius, ...)."""
+        return self.scenario.robot_table()
+
+    def sight_pairs(self, frame: int) -> np.ndarray:
+        """Pairs (i, j) of robots that saw each other at a recorded frame (K×2 int array)."""
+        if self._sight_world is None:
+            from .runner import build_world
+            self._sight_world = build_world(self.scenario, threads=1, record_every=0)
+        return self._sight_world.sight_pairs(np.ascontiguousarray(self.positions[frame]))
+
+    def save(self, out_dir) -> Path:
+        """Writes the run directory (every file atomically) and returns its path."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        t = self.robots
+        arrays = dict(times=self.times, positions=self.positions, arrival_step=self.arrival_step,
+                      collisions=self.collisions, radius=t.radius, vision_radius=t.vision_radius,
+                      group=t.group, target=t.target, goal_radius=t.goal_radius,
+                      dt=np.float64(self.scenario.world.dt))
+        if self.velocities is not None:
+            arrays["velocities"] = self.velocities
+        atomic.write_npz(out / "trajectory.npz", **arrays)
+        if self.introspection is not None:
+            atomic.write_npz(out / "introspection.npz", term_names=np.array(TERM_NAMES), **self.introspection)
+        atomic.write_json(out / "scenario.json", self.scenario.to_dict())
+        atomic.write_json(out / "metrics.json", self.metrics)  # last: its presence marks a complete run
+        return out
+
+
+def load_run(run_dir) -> Result:
+    """Reads a run directory written by ``Result.save`` (or ``swarmnav run``)."""
+    d = Path(run_dir)
+    for name in ("metrics.json", "scenario.json", "trajectory.npz"):
+        if not (d / name).is_file():
+            raise FileNotFoundError(f"{d}: not a swarmnav run directory (no {name})")
+    metrics = json.loads((d / "metrics.json").read_text())
+    scenario = parse_scenario(json.loads((d / "scenario.json").read_text()), source=str(d / "scenario.json"))
+    with np.load(d / "trajectory.npz") as z:
+        traj = {k: z[k] for k in z.files}
+    intro = None
+    if (d / "introspection.npz").is_file():
+        with np.load(d / "introspection.npz") as z:
+            intro = {k: z[k] for k in z.files if k != "term_names"}
+    return Result(scenario=scenario, metrics=metrics, times=traj["times"], positions=traj["positions"],
+                  velocities=traj.get("velocities"), arrival_step=traj["arrival_step"],
+                  collisions=traj["collisions"], introspection=intro)
+
+
+def _rounded(x: Optional[float], digits: int = 4) -> Optional[float]:
+    return None if x is None else round(float(x), digits)
+
+
+def compose_metrics(scenario: Scenario, world, wall_time: float, interrupted: bool) -> dict:
+    """The metrics.json dictionary (SPEC section 7 keys, plus per-group counts and run facts)."""
+    o = world.outcome
+    dt = scenario.world.dt
+    arrival = world.arrival_steps
+    arrived = arrival >= 0
+    times = arrival[arrived] * dt
+    robots = world.robot_count
+    table = scenario.robot_table()
+    groups = []
+    for g, group in enumerate(scenario.groups):
+        mine = table.group == g
+        groups.append({"name": group.name, "robots": int(mine.sum()), "arrived": int((arrived & mine).sum())})
+    collisions = {"robot_robot": int(o["robot_robot"]), "robot_obstacle": int(o["robot_obstacle"])}
+    from .runner import controller_config
+    return {
+        "scenario": scenario.name,
+        "robots": robots,
+        "arrived": int(arrived.sum()),
+        "success": bool(arrived.all() and collisions["robot_robot"] == 0 and collisions["robot_obstacle"] == 0),
+        "collisions": collisions,
+        "time_to_goal": {"mean": _rounded(times.mean()) if times.size else None,
+                         "max": _rounded(times.max()) if times.size else None},
+        "min_clearance": {"robot_robot": _rounded(o["min_clearance_robot_robot"]),
+                          "robot_obstacle": _rounded(o["min_clearance_robot_obstacle"])},
+        "steps": int(world.step_count),
+        "sim_time": _rounded(world.step_count * dt),
+        "wall_time": _rounded(wall_time),
+        "interrupted": interrupted,
+        "seed": scenario.world.seed,
+        "threads": world.threads,
+        "controller": controller_config(scenario)[0],
+        "groups": groups,
+    }
