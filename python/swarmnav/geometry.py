@@ -255,36 +255,49 @@ def close_pairs(points, cutoff: float, *, chunk: int = 1 << 21) -> Iterator[tupl
     in chunks of at most about ``chunk`` candidates, ordered by ``i``, so a caller looking
     for the first bad pair can stop early even when many points coincide.
     """
+    for i, j in _grid_pairs(points, None, cutoff, chunk):
+        keep = j > i
+        yield i[keep], j[keep]
+
+
+def near_pairs(queries, points, cutoff: float, *, chunk: int = 1 << 21) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """Yield ``(q, j)``: query ``q`` is closer than ``cutoff`` to ``points[j]`` (chunks by ``q``)."""
+    yield from _grid_pairs(points, queries, cutoff, chunk)
+
+
+def _grid_pairs(points, queries, cutoff: float, chunk: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
     p = _as_points(points)
-    n = len(p)
-    if n < 2:
+    q = p if queries is None else _as_points(queries)
+    if len(p) == 0 or len(q) == 0:
         return
-    lo = p.min(axis=0)
-    span = float(np.max(p.max(axis=0) - lo))
+    both = np.concatenate([p, q]) if queries is not None else p
+    lo = both.min(axis=0)
+    span = float(np.max(both.max(axis=0) - lo))
     # Cells at least `cutoff` wide make the 3x3 block around a point cover its disk;
     # wider cells (huge spans, tiny cutoffs) stay correct and keep keys inside int64.
     h = max(float(cutoff), span / 2.0**30, np.finfo(np.float64).tiny)
-    cells = np.floor((p - lo) / h).astype(np.int64) + 1
-    width = int(cells[:, 1].max()) + 2
-    key = cells[:, 0] * width + cells[:, 1]
-    order = np.argsort(key, kind="stable")
-    sorted_key = key[order]
+    width = int(np.floor(span / h)) + 3
+
+    def keys(x):
+        cells = np.floor((x - lo) / h).astype(np.int64) + 1
+        return cells[:, 0] * width + cells[:, 1]
+
+    order = np.argsort(keys(p), kind="stable")
+    sorted_key = keys(p)[order]
     offsets = np.array([dx * width + dy for dx in (-1, 0, 1) for dy in (-1, 0, 1)])
-    query = key[:, None] + offsets[None, :]  # (n, 9)
+    query = keys(q)[:, None] + offsets[None, :]  # (len(q), 9)
     first = np.searchsorted(sorted_key, query, side="left")
     count = np.searchsorted(sorted_key, query, side="right") - first
-    per_point = count.sum(axis=1)
-    bounds = np.searchsorted(np.cumsum(per_point), np.arange(chunk, per_point.sum() + chunk, chunk))
+    per_query = count.sum(axis=1)
+    n = len(q)
+    bounds = np.searchsorted(np.cumsum(per_query), np.arange(chunk, per_query.sum() + chunk, chunk))
     start = 0
     for stop in np.unique(np.minimum(bounds + 1, n)):
         c = count[start:stop].ravel()
-        total = int(c.sum())
         i = np.repeat(np.repeat(np.arange(start, stop), 9), c)
-        within = np.arange(total) - np.repeat(np.cumsum(c) - c, c)
+        within = np.arange(int(c.sum())) - np.repeat(np.cumsum(c) - c, c)
         j = order[np.repeat(first[start:stop].ravel(), c) + within]
-        keep = j > i
-        i, j = i[keep], j[keep]
-        d = p[j] - p[i]
+        d = p[j] - q[i]
         near = np.einsum("ij,ij->i", d, d) < cutoff * cutoff
         yield i[near], j[near]
         start = stop
