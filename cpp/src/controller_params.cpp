@@ -107,6 +107,8 @@ std::vector<ParamInfo> makeRegistry() {
                      &C::cluster_distance, {"nearest", "average"}));
   r.push_back(number("side_memory_time", "s", "keep the F_perp side this long after obstacles leave view",
                      &C::side_memory_time));
+  r.push_back(number("too_close_gap", "m", "event too_close: a neighbour's surface closer than this (own radius assumed for both)",
+                     &C::too_close_gap));
   r.push_back(number("obstacle_near_distance", "m", "event obstacle_near: a ray hit closer than this",
                      &C::obstacle_near_distance));
   r.push_back(number("crowded_neighbours", "count", "event crowded: at least this many neighbours",
@@ -123,6 +125,7 @@ std::vector<ParamInfo> makeRegistry() {
   r.push_back(number("escape_progress", "m", "an escape ends this much closer to the goal than it began",
                      &C::escape_progress));
   r.push_back(number("escape_timeout", "s", "an escape that lasts longer flips the side", &C::escape_timeout, 1e-6));
+  addWeights(r, "too_close", &C::too_close);
   addWeights(r, "arrived", &C::arrived);
   addWeights(r, "trapped", &C::trapped);
   addWeights(r, "near_goal", &C::near_goal);
@@ -150,13 +153,14 @@ const ParamInfo& find(const std::string& name) {
 }  // namespace
 
 const std::vector<std::string>& eventNames() {
-  static const std::vector<std::string> names = {"arrived", "trapped", "near_goal", "obstacle_near",
+  static const std::vector<std::string> names = {"too_close", "arrived", "trapped", "near_goal", "obstacle_near",
                                                  "crowded", "alone",   "free"};
   return names;
 }
 
 const Weights& ControllerParams::weightsFor(Event e) const {
   switch (e) {
+    case Event::TooClose: return too_close;
     case Event::Arrived: return arrived;
     case Event::Trapped: return trapped;
     case Event::NearGoal: return near_goal;

@@ -35,6 +35,14 @@ Vec2 gyroscopicForce(const Vec2& offset, double distance, const Vec2& velocity, 
   return magnitude * turn;
 }
 
+namespace {
+int rayTowards(const Vec2& direction, int rays) {
+  double a = std::atan2(direction.y(), direction.x());
+  if (a < 0) a += 2 * M_PI;
+  return static_cast<int>(std::lround(a / (2 * M_PI / rays))) % rays;
+}
+}  // namespace
+
 int chooseSide(const Perception& p, const Vec2& to_target_unit) {
   if (p.obstacles.empty()) return 0;
   const int rays = p.rays;
@@ -45,10 +53,7 @@ int chooseSide(const Perception& p, const Vec2& to_target_unit) {
     hit[r.ray] = 1;
     if (r.distance < nearest->distance) nearest = &r;
   }
-  const double step = 2 * M_PI / rays;
-  double a = std::atan2(to_target_unit.y(), to_target_unit.x());
-  if (a < 0) a += 2 * M_PI;
-  const int k0 = static_cast<int>(std::lround(a / step)) % rays;
+  const int k0 = rayTowards(to_target_unit, rays);
   if (hit[k0]) {
     // The way is blocked: go round on the side where the obstacle ends sooner.
     int left = rays, right = rays;
@@ -60,6 +65,16 @@ int chooseSide(const Perception& p, const Vec2& to_target_unit) {
   }
   const double c = cross(nearest->offset, to_target_unit);
   return c >= 0 ? +1 : -1;
+}
+
+
+bool directionFree(const Perception& p, const Vec2& direction) {
+  const int k0 = rayTowards(direction, p.rays);
+  for (const auto& r : p.obstacles) {
+    const int d = std::abs(r.ray - k0);
+    if (std::min(d, p.rays - d) <= 1) return false;
+  }
+  return true;
 }
 
 ObstacleForces obstacleForce(const std::vector<VirtualObstacle>& obstacles, const Perception& p, int side,

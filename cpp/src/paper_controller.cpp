@@ -29,6 +29,7 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
   in.near_goal = !memory.arrived && goal_distance <= p.goal_radius + c.near_goal_margin;
   in.nearest_obstacle = nearest;
   in.neighbours = static_cast<int>(p.neighbours.size);
+  for (const auto& nb : p.neighbours) in.nearest_neighbour_gap = std::min(in.nearest_neighbour_gap, nb.distance - 2 * p.radius);
   const Event event = c.use_priority ? selectEvent(in, c) : Event::Free;
   const Weights& w = c.weightsFor(event);
 

@@ -5,6 +5,7 @@
 namespace swarmnav {
 
 Event selectEvent(const EventInputs& in, const ControllerParams& params) {
+  if (in.nearest_neighbour_gap < params.too_close_gap) return Event::TooClose;
   if (in.arrived) return Event::Arrived;
   if (in.trapped) return Event::Trapped;
   if (in.near_goal) return Event::NearGoal;
@@ -37,7 +38,11 @@ void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, 
   const bool near_goal = goal_distance <= p.goal_radius + params.near_goal_margin;
   if (m.trapped) {
     m.trapped_time += dt;
-    const bool escaped = goal_distance < m.trap_goal_distance - params.escape_progress;
+    // Leave the wall once clearly closer than where the trap began, or (as in Bug2) once no
+    // farther and the way to the target is open.
+    const bool escaped = goal_distance < m.trap_goal_distance - params.escape_progress ||
+                         (goal_distance <= m.trap_goal_distance && goal_distance > 0 &&
+                          directionFree(p, to_goal / goal_distance));
     const bool lost_wall = m.since_obstacle > params.side_memory_time;
     if (escaped || lost_wall || m.arrived) {
       m.trapped = false;
@@ -47,7 +52,9 @@ void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, 
       m.avoid_side = -m.avoid_side;  // this way round did not work: try the other
       m.trapped_time = 0.0;
     }
-  } else if (!m.arrived && !near_goal && nearest_obstacle < params.trap_obstacle_distance) {
+  } else if (!m.arrived && !near_goal && nearest_obstacle < params.trap_obstacle_distance && goal_distance > 0 &&
+             !directionFree(p, to_goal / goal_distance)) {
+    // Stalled with an obstacle across the way to the target (a crowd alone is no trap).
     const bool stalled = m.since_progress > params.trap_time;
     const bool slow = m.time > params.speed_average_time && m.average_speed < params.trap_speed;
     if (stalled || slow) {

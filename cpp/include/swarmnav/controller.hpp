@@ -31,7 +31,8 @@ constexpr int kTermCount = 4;
 /// Everything one controller call decided: the force and why.
 struct Decision {
   Vec2 force{0.0, 0.0};                      ///< u_i, m/s² (unit mass)
-  std::array<Vec2, kTermCount> terms{};      ///< u_target, u_group, u_obstacle, u_damping (unweighted)
+  /// u_target, u_group, u_obstacle, u_damping (unweighted); Eigen does not zero itself, so say it.
+  std::array<Vec2, kTermCount> terms{Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
   std::array<double, kTermCount> weights{};  ///< α, β, γ, δ
   int event = 0;                             ///< index into Controller::eventNames()
   int clusters = 0;                          ///< virtual obstacles after clustering

@@ -17,7 +17,7 @@ struct Weights {
 };
 
 /// The priority events, in order of precedence (highest first).
-enum class Event : int { Arrived = 0, Trapped, NearGoal, ObstacleNear, Crowded, Alone, Free, Count };
+enum class Event : int { TooClose = 0, Arrived, Trapped, NearGoal, ObstacleNear, Crowded, Alone, Free, Count };
 /// Names of the events, indexed by Event.
 const std::vector<std::string>& eventNames();
 
@@ -42,6 +42,7 @@ struct ControllerParams {
   ClusterDistance cluster_distance = ClusterDistance::Nearest;
   // Memory and events (paper 2.5)
   double side_memory_time = 2.0;        ///< keep the F_⊥ side this long after obstacles leave view, s
+  double too_close_gap = 0.4;           ///< event too_close when a neighbour's surface is closer, m
   double obstacle_near_distance = 2.0;  ///< event obstacle_near when a ray hit is closer, m
   double crowded_neighbours = 6;        ///< event crowded at this many neighbours or more
   double near_goal_margin = 2.0;        ///< event near_goal within goal_radius + this, m
@@ -53,7 +54,8 @@ struct ControllerParams {
   double escape_progress = 1.0;         ///< the escape ends once this much closer than at its start, m
   double escape_timeout = 40.0;         ///< an escape that takes longer flips side, s
   // Priority table (event → α, β, γ, δ)
-  Weights arrived{0.0, 1.0, 1.0, 2.0};
+  Weights too_close{0.3, 3.0, 1.0, 1.0};
+  Weights arrived{0.25, 1.0, 1.0, 2.0};
   Weights trapped{0.15, 1.0, 2.0, 0.3};
   Weights near_goal{2.5, 0.4, 1.0, 1.0};
   Weights obstacle_near{0.7, 1.0, 1.5, 0.5};

@@ -36,6 +36,9 @@ Vec2 gyroscopicForce(const Vec2& offset, double distance, const Vec2& velocity, 
 /// scanning from the target direction; ties by the nearest obstacle's side of the target line.
 int chooseSide(const Perception& perception, const Vec2& to_target_unit);
 
+/// True when no ray within ±1 ray spacing of `direction` hits an obstacle: the way is open.
+bool directionFree(const Perception& perception, const Vec2& direction);
+
 /// u_obstacle (eq. 5) over the virtual obstacles.
 ObstacleForces obstacleForce(const std::vector<VirtualObstacle>& obstacles, const Perception& perception,
                              int side, bool trapped, const Vec2& to_target_unit, const ControllerParams& params);

@@ -7,14 +7,14 @@ namespace swarmnav {
 
 /// A robot seen within the vision radius with a clear line of sight.
 struct NeighbourReading {
-  Vec2 offset;             ///< q_j − q_i, m
-  Vec2 relative_velocity;  ///< p_j − p_i, m/s
+  Vec2 offset{0.0, 0.0};             ///< q_j − q_i, m
+  Vec2 relative_velocity{0.0, 0.0};  ///< p_j − p_i, m/s
   double distance = 0.0;   ///< ‖q_j − q_i‖, m
 };
 
 /// One range ray that hit an obstacle.
 struct ObstacleReading {
-  Vec2 offset;            ///< from the robot centre to the hit point, m
+  Vec2 offset{0.0, 0.0};  ///< from the robot centre to the hit point, m
   double distance = 0.0;  ///< ‖offset‖, m (centre to obstacle surface)
   int ray = 0;            ///< index of the ray in the ring (ray k points at angle 2πk/rays)
 };

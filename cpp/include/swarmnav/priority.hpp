@@ -13,6 +13,7 @@ struct EventInputs {
   bool trapped = false;
   bool near_goal = false;
   double nearest_obstacle = 1e300;  ///< nearest ray hit, m
+  double nearest_neighbour_gap = 1e300;  ///< nearest neighbour's centre distance minus two own radii, m
   int neighbours = 0;
 };
 

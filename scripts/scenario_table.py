@@ -1,0 +1,71 @@
+#!/usr/bin/env python3
+"""Success and collisions over seeds for every scenario, full controller vs the classic baseline.
+
+    python scripts/scenario_table.py --seeds 20 --jitter 0.3 [--workers 2] [SCENARIO ...]
+
+Prints a Markdown table (the one in docs/scenarios.md). Seed s runs with world.seed=s and
+every group's start jitter set to --jitter (seed 0 with --jitter 0 is the file as written).
+"""
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import sys
+from pathlib import Path
+
+CONTROLLERS = {"paper": [], "potential_field": ["controller.kind=potential_field"]}
+
+
+def one(job):
+    path, seed, jitter, controller, extra = job
+    import swarmnav
+
+    s0 = swarmnav.load_scenario(path)
+    overrides = [f"world.seed={seed}"] + [f"groups.{g}.start.jitter={jitter}" for g in range(len(s0.groups))]
+    s = swarmnav.load_scenario(path, overrides + CONTROLLERS[controller] + list(extra))
+    m = swarmnav.run(s, threads=1, progress=False).metrics
+    return path, controller, seed, m
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenarios", nargs="*")
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--jitter", type=float, default=0.3)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--controllers", default="paper,potential_field")
+    ap.add_argument("--set", dest="extra", action="append", default=[])
+    ap.add_argument("--verbose", action="store_true", help="print every failing run")
+    a = ap.parse_args()
+    paths = a.scenarios or sorted(str(p) for p in Path("scenarios").glob("*.yaml"))
+    controllers = a.controllers.split(",")
+    jobs = [(p, s, a.jitter, c, a.extra) for p in paths for c in controllers for s in range(a.seeds)]
+    rows: dict = {}
+    with cf.ProcessPoolExecutor(a.workers) as pool:
+        for path, c, seed, m in pool.map(one, jobs, chunksize=1):
+            rows.setdefault((path, c), []).append((seed, m))
+            if a.verbose and not m["success"]:
+                print(f"  fail {Path(path).stem} {c} seed {seed}: {m['arrived']}/{m['robots']} arrived, "
+                      f"collisions {m['collisions']}, clearance {m['min_clearance']}", file=sys.stderr)
+    print(f"| scenario | robots | controller | success | all arrived | runs with collisions | collisions (r-r / r-o) | min clearance r-r / r-o [m] | mean last arrival [s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for path in paths:
+        for c in controllers:
+            ms = [m for _, m in sorted(rows[(path, c)], key=lambda r: r[0])]
+            n = len(ms)
+            succ = sum(m["success"] for m in ms)
+            arrived = sum(m["arrived"] == m["robots"] for m in ms)
+            rr = sum(m["collisions"]["robot_robot"] for m in ms)
+            ro = sum(m["collisions"]["robot_obstacle"] for m in ms)
+            bad = sum((m["collisions"]["robot_robot"] + m["collisions"]["robot_obstacle"]) > 0 for m in ms)
+            crr = min((m["min_clearance"]["robot_robot"] for m in ms if m["min_clearance"]["robot_robot"] is not None), default=None)
+            cro = min((m["min_clearance"]["robot_obstacle"] for m in ms if m["min_clearance"]["robot_obstacle"] is not None), default=None)
+            last = [m["time_to_goal"]["max"] for m in ms if m["arrived"] == m["robots"]]
+            fmt = lambda x: "-" if x is None else f"{x:.2f}"
+            print(f"| {Path(path).stem} | {ms[0]['robots']} | {c} | {succ}/{n} | {arrived}/{n} | {bad}/{n} | {rr} / {ro} "
+                  f"| {fmt(crr)} / {fmt(cro)} | {fmt(sum(last)/len(last)) if last else '-'} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
