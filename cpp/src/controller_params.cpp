@@ -114,6 +114,9 @@ std::vector<ParamInfo> makeRegistry() {
   r.push_back(number("crowded_neighbours", "count", "event crowded: at least this many neighbours",
                      &C::crowded_neighbours, 1.0));
   r.push_back(number("near_goal_margin", "m", "event near_goal: within goal_radius + this", &C::near_goal_margin));
+  r.push_back(number("arrived_clearance", "m",
+                     "arrived robots back away from the target to goal_radius + this (their target term)",
+                     &C::arrived_clearance));
   r.push_back(number("speed_average_time", "s", "time constant of the running average of own speed",
                      &C::speed_average_time, 1e-6));
   r.push_back(number("trap_speed", "m/s", "trapped when the average speed stays below this", &C::trap_speed));

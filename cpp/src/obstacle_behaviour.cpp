@@ -72,7 +72,7 @@ bool directionFree(const Perception& p, const Vec2& direction) {
   const int k0 = rayTowards(direction, p.rays);
   for (const auto& r : p.obstacles) {
     const int d = std::abs(r.ray - k0);
-    if (std::min(d, p.rays - d) <= 1) return false;
+    if (std::min(d, p.rays - d) <= 0) return false;
   }
   return true;
 }

@@ -36,7 +36,11 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
   Decision d;
   d.event = static_cast<int>(event);
   d.weights = {w.alpha, w.beta, w.gamma, w.delta};
-  if (c.use_target) d.terms[int(Term::Target)] = targetForce(p.position, p.target, c.u_max);
+  if (c.use_target)
+    d.terms[int(Term::Target)] =
+        memory.arrived && c.use_priority
+            ? makeRoomForce(p.position, p.target, p.goal_radius + c.arrived_clearance, c.u_max)  // done: make room
+            : targetForce(p.position, p.target, c.u_max);                                          // eq. 2
   if (c.use_group)
     d.terms[int(Term::Group)] = groupForce(p.neighbours, c.group_phi, c.d_formation, c.c1, c.group_law);
   if (c.use_obstacle && !p.obstacles.empty()) {

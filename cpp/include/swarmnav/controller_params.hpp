@@ -45,7 +45,8 @@ struct ControllerParams {
   double too_close_gap = 0.4;           ///< event too_close when a neighbour's surface is closer, m
   double obstacle_near_distance = 2.0;  ///< event obstacle_near when a ray hit is closer, m
   double crowded_neighbours = 6;        ///< event crowded at this many neighbours or more
-  double near_goal_margin = 2.0;        ///< event near_goal within goal_radius + this, m
+  double near_goal_margin = 4.0;        ///< event near_goal within goal_radius + this, m
+  double arrived_clearance = 1.5;       ///< arrived robots back away to goal_radius + this, m
   double speed_average_time = 2.0;      ///< time constant of the own-speed average, s
   double trap_speed = 0.3;              ///< trapped when the average speed stays below this, m/s
   double trap_time = 4.0;               ///< ...or no progress of trap_progress for this long, s
@@ -55,7 +56,7 @@ struct ControllerParams {
   double escape_timeout = 40.0;         ///< an escape that takes longer flips side, s
   // Priority table (event → α, β, γ, δ)
   Weights too_close{0.3, 3.0, 1.0, 1.0};
-  Weights arrived{0.25, 1.0, 1.0, 2.0};
+  Weights arrived{1.0, 1.0, 1.0, 2.0};
   Weights trapped{0.15, 1.0, 2.0, 0.3};
   Weights near_goal{2.5, 0.4, 1.0, 1.0};
   Weights obstacle_near{0.7, 1.0, 1.5, 0.5};
