@@ -1,0 +1,24 @@
+# The paper-claims study: `swarmnav study` (or `swarmnav sweep studies/paper-claims.yaml --out DIR`).
+# Paths are relative to this file's folder.
+name: paper-claims
+description: >-
+  What each part of the paper's method buys: the full controller, the classic potential
+  field, and the full controller minus one part at a time, on the paper's three scenarios
+  and the trap scenarios, with jittered starts.
+scenarios:
+  - ../scenarios/paper-wall.yaml
+  - ../scenarios/paper-corridor.yaml
+  - ../scenarios/paper-c-shape.yaml
+  - ../scenarios/u-trap.yaml
+  - ../scenarios/wall-door.yaml
+  - ../scenarios/zigzag-traps.yaml
+seeds: 50
+overrides:
+  groups.*.start.jitter: 0.3        # every group of every scenario, seeded by world.seed
+variants:
+  full: {}
+  potential_field: {controller.kind: potential_field}
+  no_clustering: {controller.use_clustering: false}
+  no_perpendicular: {controller.use_perpendicular: false}
+  no_gyroscopic: {controller.use_gyroscopic: false}
+  no_priority: {controller.use_priority: false}
