@@ -274,6 +274,24 @@ int main(int argc, char** argv) {
       state_hash = fnv(state_hash, world.velocities(), sizeof(double) * 2 * o.robots);
       const auto& f = world.framePositions();
       traj_hash = fnv(traj_hash, f.data(), f.size() * sizeof(double));
+      // Everything else the run decided: outcome, arrivals, collision log, robot memories.
+      const Outcome& oc = world.outcome();
+      for (double v : {oc.min_clearance_robot_robot, oc.min_clearance_robot_obstacle}) state_hash = fnv(state_hash, &v, 8);
+      for (int v : {oc.arrived, oc.robot_robot_collisions, oc.robot_obstacle_collisions}) state_hash = fnv(state_hash, &v, 4);
+      const auto& arr = world.arrivalSteps();
+      state_hash = fnv(state_hash, arr.data(), arr.size() * sizeof(arr[0]));
+      for (const CollisionEvent& c : world.collisions()) {
+        state_hash = fnv(state_hash, &c.step, 8);
+        const int v[3] = {c.with_obstacle ? 1 : 0, c.a, c.b};
+        state_hash = fnv(state_hash, v, sizeof v);
+      }
+      for (const RobotMemory& m : world.memories()) {
+        const double d[8] = {m.since_obstacle, m.average_speed, m.best_goal_distance, m.since_progress,
+                             m.trap_goal_distance, m.trapped_time, m.time, static_cast<double>(m.avoid_side)};
+        const int b[2] = {m.trapped ? 1 : 0, m.arrived ? 1 : 0};
+        state_hash = fnv(state_hash, d, sizeof d);
+        state_hash = fnv(state_hash, b, sizeof b);
+      }
     }
     const Outcome& out = world.outcome();
     if (o.json) {

@@ -97,8 +97,8 @@ std::vector<ParamInfo> makeRegistry() {
                      &C::obstacle_safe_distance, 0.0));
   r.push_back(number("perp_gain", "m/s^2", "magnitude of F_perp at close range", &C::perp_gain));
   r.push_back(number("gyro_gain", "m/s", "gain of the gyroscopic force F_g", &C::gyro_gain));
-  r.push_back(number("follow_gain", "1/s^2", "trapped: pull towards the followed wall beyond the safe distance",
-                     &C::follow_gain));
+  r.push_back(number("follow_distance", "m", "trapped: wall following counts a ray hit closer than this as wall",
+                     &C::follow_distance));
   r.push_back(number("cluster_threshold", "deg", "clustering merges vectors closer than this angle",
                      &C::cluster_threshold, 0.0, 180.0));
   r.push_back(choice("cluster_averaging", "plain pairwise average (chains along walls) or count-weighted",

@@ -68,37 +68,59 @@ int chooseSide(const Perception& p, const Vec2& to_target_unit) {
 }
 
 
-bool directionFree(const Perception& p, const Vec2& direction) {
-  const int k0 = rayTowards(direction, p.rays);
+Vec2 followDirection(const Perception& p, int side, double follow_distance) {
+  if (p.obstacles.empty() || side == 0) return Vec2::Zero();
+  thread_local std::vector<double> range;
+  range.assign(p.rays, 1e300);
+  const ObstacleReading* nearest = &p.obstacles[0];
   for (const auto& r : p.obstacles) {
-    const int d = std::abs(r.ray - k0);
-    if (std::min(d, p.rays - d) <= 0) return false;
+    range[r.ray] = r.distance;
+    if (r.distance < nearest->distance) nearest = &r;
   }
+  const int step = side > 0 ? 1 : -1;
+  for (int s = 1; s < p.rays; ++s) {
+    const int k = ((nearest->ray + step * s) % p.rays + p.rays) % p.rays;
+    if (range[k] > follow_distance) {
+      const double a = 2 * M_PI * k / p.rays;
+      return Vec2(std::cos(a), std::sin(a));
+    }
+  }
+  return Vec2::Zero();
+}
+
+bool directionFree(const Perception& p, const Vec2& direction, double range) {
+  const int k0 = rayTowards(direction, p.rays);
+  for (const auto& r : p.obstacles)
+    if (r.ray == k0 && r.distance < range) return false;
   return true;
 }
 
 ObstacleForces obstacleForce(const std::vector<VirtualObstacle>& obstacles, const Perception& p, int side,
                              bool trapped, const Vec2& to_target_unit, const ControllerParams& params) {
   ObstacleForces f;
-  const VirtualObstacle* closest = nullptr;
   for (const VirtualObstacle& o : obstacles) {
     const Vec2 push_dir = params.cluster_distance == ClusterDistance::Nearest ? o.nearest : o.mean;
     const double push_norm = push_dir.norm();
     if (push_norm > 0) f.potential += potentialForce(push_dir * (o.distance / push_norm), o.distance, params);
-    // Going round: the virtual obstacle's own direction; when trapped, the nearest wall (wall following).
-    const Vec2& around = trapped ? o.nearest : o.mean;
-    const double around_norm = around.norm();
-    if (params.use_perpendicular && around_norm > 0)
-      f.perpendicular += perpendicularForce(around * (o.distance / around_norm), o.distance, side,
-                                            to_target_unit, trapped, p.vision_radius, params);
-    if (params.use_gyroscopic)
+    const double around_norm = o.mean.norm();
+    if (params.use_perpendicular && !trapped && around_norm > 0)
+      f.perpendicular += perpendicularForce(o.mean * (o.distance / around_norm), o.distance, side, to_target_unit,
+                                            false, p.vision_radius, params);
+    // While wall following the robot steers along the wall itself; F_g would fight the follower.
+    if (params.use_gyroscopic && !trapped)
       f.gyroscopic += gyroscopicForce(o.nearest, o.nearest.norm(), p.velocity, p.radius, side, params);
-    if (!closest || o.distance < closest->distance) closest = &o;
   }
-  // Trapped: stay with the wall being followed, so that convex corners are rounded, not left.
-  if (trapped && closest && closest->distance > params.obstacle_safe_distance) {
-    const double gap = std::min(closest->distance - params.obstacle_safe_distance, 1.0);
-    f.potential += params.follow_gain * gap * closest->nearest.normalized();
+  // Trapped: going round becomes wall following on the remembered side, one wall at a time.
+  if (params.use_perpendicular && trapped && !p.obstacles.empty()) {
+    // Blend the paper's F_⊥ on the nearest hit (slides along the wall) with the ray follower
+    // (turns round a wall's end): the sum hugs straight walls and rounds their ends.
+    const ObstacleReading* nearest = &p.obstacles[0];
+    for (const auto& r : p.obstacles)
+      if (r.distance < nearest->distance) nearest = &r;
+    const Vec2 along = side * leftOf(nearest->offset / std::max(nearest->distance, 1e-9));
+    const Vec2 way = along + followDirection(p, side, params.follow_distance);
+    const double n = way.norm();
+    if (n > 1e-9) f.perpendicular = (params.perp_gain / n) * way;
   }
   return f;
 }

@@ -1,24 +1,37 @@
 #include "obstacle_world.hpp"
 
 #include <algorithm>
+#include <cfloat>
 
 namespace swarmnav {
 namespace {
 
-/// Collects the piece index stored in each overlapping fixture's user data.
-class GatherCallback final : public b2QueryCallback {
- public:
-  explicit GatherCallback(std::vector<int>& out) : out_(out) {}
-  bool ReportFixture(b2Fixture* fixture) override {
-    out_.push_back(static_cast<int>(fixture->GetUserData().pointer));
+b2Vec2 toB2(const Vec2& v) { return b2Vec2(static_cast<float>(v.x()), static_cast<float>(v.y())); }
+
+/// Reads every leaf of the obstacle broad phase: piece index and the fat AABB Box2D stores.
+struct LeafReader {
+  const b2BroadPhase* broad_phase;
+  std::vector<std::pair<int, b2AABB>>* out;
+  bool QueryCallback(int32 proxy) {
+    const auto* fp = static_cast<const b2FixtureProxy*>(broad_phase->GetUserData(proxy));
+    out->emplace_back(static_cast<int>(fp->fixture->GetUserData().pointer), broad_phase->GetFatAABB(proxy));
     return true;
   }
-
- private:
-  std::vector<int>& out_;
 };
 
-b2Vec2 toB2(const Vec2& v) { return b2Vec2(static_cast<float>(v.x()), static_cast<float>(v.y())); }
+/// Slack for comparing double geometry with Box2D's float geometry: far larger than float
+/// rounding at the given coordinate magnitude (relative 6e-8), so that every test stays conservative.
+double slack(double magnitude) { return 1e-4 + 4e-6 * magnitude; }
+
+/// Insertion sort: the lists are a handful of piece indices.
+void sortSmall(std::vector<int>& v) {
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    const int x = v[i];
+    std::size_t j = i;
+    for (; j > 0 && v[j - 1] > x; --j) v[j] = v[j - 1];
+    v[j] = x;
+  }
+}
 
 }  // namespace
 
@@ -43,19 +56,140 @@ void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
     polygon.Set(pts, static_cast<int32>(piece.points.size()));
     fd.shape = &polygon;
   }
-  if (static_cast<int>(fixtures_.size()) <= piece_index) fixtures_.resize(piece_index + 1, nullptr);
+  if (static_cast<int>(fixtures_.size()) <= piece_index) {
+    fixtures_.resize(piece_index + 1, nullptr);
+    shapes_.resize(piece_index + 1);
+  }
   fixtures_[piece_index] = body_->CreateFixture(&fd);
+  shapes_[piece_index] = piece;
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  indexed_.store(false, std::memory_order_release);  // the index must be rebuilt
+}
+
+void ObstacleWorld::finalize(double cell) {
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  buildIndex(cell);
+}
+
+void ObstacleWorld::ensureIndex() const {
+  if (indexed_.load(std::memory_order_acquire)) return;
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  if (!indexed_.load(std::memory_order_relaxed)) buildIndex(cell_);
+}
+
+void ObstacleWorld::buildIndex(double cell) const {
+  cell_ = cell;
+  inv_cell_ = 1.0 / cell;
+  const int n = size();
+  pieces_.assign(n, Piece{});
+  // The fat AABBs exactly as Box2D's tree holds them (static bodies never move them again).
+  std::vector<std::pair<int, b2AABB>> leaves;
+  const b2BroadPhase& bp = world_->GetContactManager().m_broadPhase;
+  LeafReader reader{&bp, &leaves};
+  b2AABB all;
+  all.lowerBound.Set(-FLT_MAX, -FLT_MAX);
+  all.upperBound.Set(FLT_MAX, FLT_MAX);
+  bp.Query(&reader, all);
+  for (const auto& [k, fat] : leaves) pieces_[k].fat = fat;
+  std::uint64_t entries = 0;
+  for (int k = 0; k < n; ++k) {
+    Piece& p = pieces_[k];
+    p.fixture = fixtures_[k];
+    const ObstaclePiece& s = shapes_[k];
+    if (s.is_circle) {
+      p.cx = s.center.x();
+      p.cy = s.center.y();
+      p.radius = s.radius;
+    } else {
+      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+      for (const Vec2& v : s.points) {
+        x0 = std::min(x0, v.x()), y0 = std::min(y0, v.y());
+        x1 = std::max(x1, v.x()), y1 = std::max(y1, v.y());
+      }
+      p.cx = 0.5 * (x0 + x1);
+      p.cy = 0.5 * (y0 + y1);
+      for (const Vec2& v : s.points) p.radius = std::max(p.radius, std::hypot(v.x() - p.cx, v.y() - p.cy));
+    }
+    p.lo_x = p.fat.lowerBound.x, p.lo_y = p.fat.lowerBound.y;
+    p.hi_x = p.fat.upperBound.x, p.hi_y = p.fat.upperBound.y;
+    p.cell_x0 = cellOf(p.lo_x), p.cell_y0 = cellOf(p.lo_y);
+    entries += static_cast<std::uint64_t>(cellOf(p.hi_x) - p.cell_x0 + 1) * static_cast<std::uint64_t>(cellOf(p.hi_y) - p.cell_y0 + 1);
+  }
+  std::uint64_t buckets = 16;
+  while (buckets < 2 * entries) buckets <<= 1;
+  mask_ = buckets - 1;
+  // Counting sort of (cell, piece) entries by bucket; within a bucket, pieces ascend.
+  start_.assign(buckets + 1, 0);
+  auto forEachCell = [&](const Piece& p, auto&& f) {
+    for (std::int64_t y = p.cell_y0; y <= cellOf(p.hi_y); ++y)
+      for (std::int64_t x = p.cell_x0; x <= cellOf(p.hi_x); ++x) f(x, y);
+  };
+  for (int k = 0; k < n; ++k) forEachCell(pieces_[k], [&](std::int64_t x, std::int64_t y) { ++start_[bucket(x, y) + 1]; });
+  for (std::uint64_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
+  entries_.assign(entries, Entry{0, 0, 0});
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (int k = 0; k < n; ++k)
+    forEachCell(pieces_[k], [&](std::int64_t x, std::int64_t y) { entries_[fill[bucket(x, y)]++] = Entry{x, y, k}; });
+  indexed_.store(true, std::memory_order_release);
+}
+
+template <class F>
+void ObstacleWorld::forEachInRect(double x0, double y0, double x1, double y1, F&& f) const {
+  const std::int64_t cx0 = cellOf(x0), cy0 = cellOf(y0), cx1 = cellOf(x1), cy1 = cellOf(y1);
+  for (std::int64_t y = cy0; y <= cy1; ++y)
+    for (std::int64_t x = cx0; x <= cx1; ++x) {
+      const std::uint32_t b = bucket(x, y);
+      for (std::uint32_t e = start_[b]; e < start_[b + 1]; ++e) {
+        const Entry& en = entries_[e];
+        if (en.cx != x || en.cy != y) continue;  // another cell hashed to this bucket
+        const Piece& p = pieces_[en.piece];
+        // Report a piece once: in the first cell (lowest x, then y) that it shares with the rectangle.
+        if (x != std::max(p.cell_x0, cx0) || y != std::max(p.cell_y0, cy0)) continue;
+        if (p.hi_x < x0 || p.lo_x > x1 || p.hi_y < y0 || p.lo_y > y1) continue;
+        f(en.piece, p);
+      }
+    }
 }
 
 void ObstacleWorld::gather(const Vec2& c, double r, std::vector<int>& out) const {
   out.clear();
   if (fixtures_.empty()) return;
+  ensureIndex();
+  // The query box exactly as b2World::QueryAABB would receive it, and Box2D's own overlap test.
   b2AABB box;
   box.lowerBound = toB2(Vec2(c.x() - r, c.y() - r));
   box.upperBound = toB2(Vec2(c.x() + r, c.y() + r));
-  GatherCallback cb(out);
-  world_->QueryAABB(&cb, box);
-  std::sort(out.begin(), out.end());
+  const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
+  forEachInRect(c.x() - r - m, c.y() - r - m, c.x() + r + m, c.y() + r + m, [&](int k, const Piece& p) {
+    if (b2TestOverlap(p.fat, box)) out.push_back(k);
+  });
+  sortSmall(out);
+}
+
+void ObstacleWorld::gatherDisk(const Vec2& c, double r, std::vector<int>& out) const {
+  out.clear();
+  if (fixtures_.empty()) return;
+  ensureIndex();
+  const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
+  forEachInRect(c.x() - r - m, c.y() - r - m, c.x() + r + m, c.y() + r + m, [&](int k, const Piece& p) {
+    const double dx = p.cx - c.x(), dy = p.cy - c.y(), reach = p.radius + r + m;
+    if (dx * dx + dy * dy <= reach * reach) out.push_back(k);
+  });
+  sortSmall(out);
+}
+
+bool ObstacleWorld::mayHit(int k, const Vec2& from, const Vec2& to) const {
+  // Segment against the piece's bounding circle grown by a slack that covers Box2D's float rounding.
+  const Piece& p = pieces_[k];
+  const double dx = to.x() - from.x(), dy = to.y() - from.y();
+  const double vx = p.cx - from.x(), vy = p.cy - from.y();
+  const double len2 = dx * dx + dy * dy;
+  const double len = std::sqrt(len2);
+  const double reach = p.radius + slack(std::abs(from.x()) + std::abs(from.y()) + len + p.radius);
+  const double along = vx * dx + vy * dy;  // |d| × projection of the centre on the segment's line
+  if (along < -reach * len || along > len2 + reach * len) return false;
+  const double across = vx * dy - vy * dx;  // |d| × distance of the centre from the line
+  return across * across <= reach * reach * len2 || len2 == 0.0;
 }
 
 double ObstacleWorld::rayCast(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const {
@@ -64,7 +198,9 @@ double ObstacleWorld::rayCast(const std::vector<int>& pieces, const Vec2& from, 
   in.p2 = toB2(to);
   in.maxFraction = 1.0f;
   double best = 2.0;
+  if (!pieces.empty()) ensureIndex();
   for (int k : pieces) {
+    if (!mayHit(k, from, to)) continue;  // Box2D would report no hit: skipping it changes nothing
     b2RayCastOutput hit;
     // Each piece is one child; keep the closest hit whatever the order (clip the ray as we go).
     if (fixtures_[k]->RayCast(&hit, in, 0) && hit.fraction < best) {
@@ -73,6 +209,20 @@ double ObstacleWorld::rayCast(const std::vector<int>& pieces, const Vec2& from, 
     }
   }
   return best;
+}
+
+bool ObstacleWorld::blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const {
+  b2RayCastInput in;
+  in.p1 = toB2(from);
+  in.p2 = toB2(to);
+  in.maxFraction = 1.0f;
+  if (!pieces.empty()) ensureIndex();
+  for (int k : pieces) {
+    if (!mayHit(k, from, to)) continue;
+    b2RayCastOutput hit;
+    if (fixtures_[k]->RayCast(&hit, in, 0)) return true;
+  }
+  return false;
 }
 
 }  // namespace swarmnav

@@ -42,7 +42,7 @@ void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, 
     // farther and the way to the target is open.
     const bool escaped = goal_distance < m.trap_goal_distance - params.escape_progress ||
                          (goal_distance <= m.trap_goal_distance && goal_distance > 0 &&
-                          directionFree(p, to_goal / goal_distance));
+                          directionFree(p, to_goal / goal_distance, params.trap_obstacle_distance));
     const bool lost_wall = m.since_obstacle > params.side_memory_time;
     if (escaped || lost_wall || m.arrived) {
       m.trapped = false;
@@ -53,7 +53,7 @@ void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, 
       m.trapped_time = 0.0;
     }
   } else if (!m.arrived && !near_goal && nearest_obstacle < params.trap_obstacle_distance && goal_distance > 0 &&
-             !directionFree(p, to_goal / goal_distance)) {
+             !directionFree(p, to_goal / goal_distance, params.trap_obstacle_distance)) {
     // Stalled with an obstacle across the way to the target (a crowd alone is no trap).
     const bool stalled = m.since_progress > params.trap_time;
     const bool slow = m.time > params.speed_average_time && m.average_speed < params.trap_speed;

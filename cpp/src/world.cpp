@@ -230,6 +230,7 @@ void World::Impl::start() {
       bodies[i]->CreateFixture(&shape, 1.0f);
     }
   }
+  obstacle_world.finalize(cell);
   started = true;
   grid.build(pos.data(), N, cell);
   monitor();  // the start state counts too (it should be clean: checkStart)
@@ -240,7 +241,7 @@ void World::Impl::senseRobot(int i, std::vector<int>& near) {
   const RobotDef& r = robots[i];
   const Vec2 qi = q(i), pi = p(i);
   const double vision = r.vision_radius;
-  obstacle_world.gather(qi, vision, near);
+  obstacle_world.gatherDisk(qi, vision, near);  // every piece a ray or a line of sight could hit
 
   auto& nb = neighbours[i];
   nb.clear();
@@ -249,7 +250,7 @@ void World::Impl::senseRobot(int i, std::vector<int>& near) {
     const Vec2 d = q(j) - qi;
     const double dist2 = d.squaredNorm();
     if (dist2 > vision * vision || dist2 == 0.0) return;
-    if (def.line_of_sight && !near.empty() && obstacle_world.rayCast(near, qi, q(j)) <= 1.0) return;
+    if (def.line_of_sight && !near.empty() && obstacle_world.blocked(near, qi, q(j))) return;
     nb.push_back({d, p(j) - pi, std::sqrt(dist2)});
   });
   // Canonical order, so that the sums in the controller never depend on robot indices.

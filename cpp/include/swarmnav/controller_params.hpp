@@ -35,7 +35,7 @@ struct ControllerParams {
   double obstacle_safe_distance = 1.2;  ///< F_p acts closer than this (robot centre to surface), m
   double perp_gain = 6.0;    ///< |F_⊥| at close range, m/s²
   double gyro_gain = 2.0;    ///< F_g gain, m/s (times approach speed over clearance)
-  double follow_gain = 2.0;  ///< trapped: pull back to the wall when farther than the safe distance, 1/s²
+  double follow_distance = 1.8;  ///< trapped: wall following treats rays blocked within this as wall, m
   // Clustering agent (paper 2.4)
   double cluster_threshold = 25.0;  ///< merge vectors closer than this angle, degrees
   ClusterAveraging cluster_averaging = ClusterAveraging::Plain;
@@ -55,7 +55,7 @@ struct ControllerParams {
   double escape_progress = 1.0;         ///< the escape ends once this much closer than at its start, m
   double escape_timeout = 40.0;         ///< an escape that takes longer flips side, s
   // Priority table (event → α, β, γ, δ)
-  Weights too_close{0.3, 3.0, 1.0, 1.0};
+  Weights too_close{0.3, 5.0, 3.0, 1.0};
   Weights arrived{1.0, 1.0, 1.0, 2.0};
   Weights trapped{0.15, 1.0, 2.0, 0.3};
   Weights near_goal{2.5, 0.4, 1.0, 1.0};

@@ -10,8 +10,8 @@ namespace swarmnav {
 
 /// The three parts of eq. 5, summed over the virtual obstacles, kept apart for introspection and tests.
 struct ObstacleForces {
-  Vec2 potential{0.0, 0.0};      ///< F_p (plus, when trapped, the pull back to the followed wall)
-  Vec2 perpendicular{0.0, 0.0};  ///< F_⊥
+  Vec2 potential{0.0, 0.0};      ///< F_p
+  Vec2 perpendicular{0.0, 0.0};  ///< F_⊥ (when trapped: along the followed wall)
   Vec2 gyroscopic{0.0, 0.0};     ///< F_g
   Vec2 total() const { return potential + perpendicular + gyroscopic; }
 };
@@ -36,8 +36,14 @@ Vec2 gyroscopicForce(const Vec2& offset, double distance, const Vec2& velocity, 
 /// scanning from the target direction; ties by the nearest obstacle's side of the target line.
 int chooseSide(const Perception& perception, const Vec2& to_target_unit);
 
-/// True when no ray within ±1 ray spacing of `direction` hits an obstacle: the way is open.
-bool directionFree(const Perception& perception, const Vec2& direction);
+/// Trapped wall following by the ring of rays (the right- or left-hand rule): from the nearest hit,
+/// turn towards `side` (+1 counter-clockwise: obstacles kept on the right) to the first ray that
+/// meets nothing within follow_distance. Hugs straight walls and turns round a wall's end.
+/// @return that ray's unit direction, or zero when every ray is blocked.
+Vec2 followDirection(const Perception& perception, int side, double follow_distance);
+
+/// True when the ray nearest to `direction` meets no obstacle closer than `range`: the way is open.
+bool directionFree(const Perception& perception, const Vec2& direction, double range);
 
 /// u_obstacle (eq. 5) over the virtual obstacles.
 ObstacleForces obstacleForce(const std::vector<VirtualObstacle>& obstacles, const Perception& perception,
