@@ -97,7 +97,7 @@ def study_chart(summary: Sequence[dict], spec: SweepSpec, path: str | os.PathLik
     cell = {(s["scenario"], s["variant"]): s for s in summary}
     width = 0.8 / len(variants)
     x = np.arange(len(scenarios))
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.1 * len(scenarios) * max(1, len(variants)) / 3 + 2), 4.2), dpi=120)
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.3 * len(scenarios) * len(variants) + 1.5), 4.8), dpi=120)
     colors = plt.get_cmap("tab10").colors
     for i, variant in enumerate(variants):
         rates, low, high = [], [], []
@@ -107,8 +107,8 @@ def study_chart(summary: Sequence[dict], spec: SweepSpec, path: str | os.PathLik
                 rates.append(np.nan), low.append(0.0), high.append(0.0)
                 continue
             rates.append(s["success_rate"])
-            low.append(s["success_rate"] - s["ci_low"])
-            high.append(s["ci_high"] - s["success_rate"])
+            low.append(max(0.0, s["success_rate"] - s["ci_low"]))
+            high.append(max(0.0, s["ci_high"] - s["success_rate"]))
         at = x - 0.4 + width * (i + 0.5)
         ax.bar(at, rates, width, yerr=[low, high], capsize=2, label=variant,
                color=colors[i % len(colors)], error_kw={"elinewidth": 0.8})
@@ -121,7 +121,7 @@ def study_chart(summary: Sequence[dict], spec: SweepSpec, path: str | os.PathLik
     ax.set_ylabel("success rate (95 % Wilson interval)")
     ax.set_title(f"{spec.name}: {len(spec.seeds)} seeds per bar")
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(fontsize=8, ncol=min(3, len(variants)), loc="upper center", bbox_to_anchor=(0.5, -0.28), frameon=False)
+    ax.legend(fontsize=8, ncol=min(6, len(variants)), loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png")

@@ -45,6 +45,7 @@ import dataclasses
 import functools
 import glob
 import hashlib
+import importlib.util
 import io
 import itertools
 import json
@@ -564,10 +565,33 @@ def _run_serial(tasks: Iterable[dict], emit, stop: _Stop, fn=run_task) -> None:
         emit(task, result)
 
 
+def _ping() -> int:
+    return os.getpid()
+
+
+def _pool_context():
+    """'forkserver' where there is one: a clean single-threaded server that has imported swarmnav
+    once forks the workers (fast, and safe whatever threads this process runs: tqdm's, Dask's,
+    the caller's); elsewhere 'spawn' (fresh interpreters). Never plain 'fork' from here."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload([__name__])
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
 def _new_pool(workers: int) -> cf.ProcessPoolExecutor:
-    # 'spawn': fresh interpreters, safe whatever threads the parent runs (tqdm, Dask, the caller's).
-    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                  initializer=_worker_init)
+    """A started pool; SweepAborted when worker processes cannot start at all (then no run is to blame)."""
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context(), initializer=_worker_init)
+    try:
+        pool.submit(_ping).result(timeout=300)
+    except (cf.process.BrokenProcessPool, cf.TimeoutError) as exc:
+        pool.shutdown(wait=False, cancel_futures=True)
+        main = getattr(sys.modules.get("__main__"), "__file__", None)
+        hint = (f"; the main script {main!r} is not a file the workers can import (a script read from "
+                "standard input?): run it from a file, or use workers=0" if main and not os.path.isfile(main) else "")
+        raise SweepAborted(f"cannot start worker processes ({type(exc).__name__}){hint}") from None
+    return pool
 
 
 def _terminate(pool: cf.ProcessPoolExecutor) -> None:
@@ -760,7 +784,10 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple:
     denom = 1 + z * z / n
     center = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, center - half), min(1.0, center + half))
+    # Exactly 0 and 1 at the ends (rounding would leave 0.9999999999999999).
+    low = 0.0 if successes == 0 else max(0.0, center - half)
+    high = 1.0 if successes == n else min(1.0, center + half)
+    return (low, high)
 
 
 def _grid_kind(values: list) -> str:
@@ -859,14 +886,15 @@ def summarize(rows: Sequence[dict], grid_keys: Sequence[str] = ()) -> list:
     return out
 
 
-def _fmt(value: Any, digits: int = 3) -> str:
+def _fmt(value: Any) -> str:
+    """A grid value as the spec wrote it (floats keep their point: 4.0, not 4)."""
     if value is None:
         return "-"
     if isinstance(value, bool):
         return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    return str(value)
+    if isinstance(value, (list, dict)):
+        return json.dumps(value)
+    return repr(value) if isinstance(value, float) else str(value)
 
 
 def summary_markdown(summary: Sequence[dict], grid_keys: Sequence[str] = ()) -> str:
@@ -962,12 +990,10 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
     ``.outcome``) on Ctrl-C, SweepAborted when the executor fails; both after writing the tables.
     """
     spec = _as_spec(spec)
-    try:
-        import pandas  # noqa: F401
-        import pyarrow  # noqa: F401
-    except ImportError as exc:
-        raise SweepAborted(f"sweeps need pandas and pyarrow ({exc.name} is missing): "
-                           "pip install 'swarmnav[sweep]'") from None
+    missing = [m for m in ("pandas", "pyarrow") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise SweepAborted(f"sweeps need pandas and pyarrow ({' and '.join(missing)} missing): "
+                           "pip install 'swarmnav[sweep]'")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise SweepError("workers", (), f"must be an integer >= 0 (got {workers!r})")
     out = Path(out)
@@ -1014,24 +1040,24 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
     started = time.perf_counter()
     interrupted = False
     tasks = [r.task for r in todo]
-    try:
-        with _Stop(lambda msg: (bar.write(msg, file=sys.stderr) if bar is not None else say(msg))) as stop:
-            try:
-                if client is not None:
-                    _run_dask(tasks, client, emit, stop, _fn)
-                elif (workers if workers is not None else default_workers()) == 0:
-                    _run_serial(tasks, emit, stop, _fn)
-                else:
-                    _run_local(tasks, workers or default_workers(), emit, stop, _fn)
-            except KeyboardInterrupt:  # the second Ctrl-C: runs in flight are dropped
-                stop.requested = True
-            interrupted = stop.requested
-    finally:
-        journal.close()
-        if bar is not None:
-            bar.close()
-        rows = [_row_from_journal(finished[r.key], r) for r in runs if r.key in finished]
-        df, summary = _write_outputs(out, rows, list(spec.grid))
+    # The handler stays in place while the tables are written: a Ctrl-C then only sets the flag.
+    with _Stop(lambda msg: (bar.write(msg, file=sys.stderr) if bar is not None else say(msg))) as stop:
+        try:
+            if client is not None:
+                _run_dask(tasks, client, emit, stop, _fn)
+            elif (workers if workers is not None else default_workers()) == 0:
+                _run_serial(tasks, emit, stop, _fn)
+            else:
+                _run_local(tasks, workers or default_workers(), emit, stop, _fn)
+        except KeyboardInterrupt:  # the second Ctrl-C: runs in flight are dropped
+            stop.requested = True
+        finally:
+            journal.close()
+            if bar is not None:
+                bar.close()
+            rows = [_row_from_journal(finished[r.key], r) for r in runs if r.key in finished]
+            df, summary = _write_outputs(out, rows, list(spec.grid))
+        interrupted = stop.requested
     outcome = Outcome(table=df, summary=summary, planned=len(runs), ran=len(finished) - initial,
                       reused=reused, stale=stale, elapsed=time.perf_counter() - started, interrupted=interrupted,
                       engines=tuple(sorted({r.get("engine") for r in rows if r.get("engine")})))
