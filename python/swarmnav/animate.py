@@ -218,7 +218,8 @@ def animate(result, path, *, fps: float = 15.0, trail: float = 4.0, vision: bool
     ``trail``: seconds of path drawn behind each robot (0: none); ``vision``: vision circles;
     ``forces``: the weighted force terms as arrows (needs introspection); ``sight``: lines of
     sight; ``speed``: sim seconds per second of animation (default: real time, or faster to
-    keep within ``max_seconds``); ``progress``: a tqdm bar (None: only on a terminal).
+    keep within ``max_seconds``); ``max_frames``: a cap on the frame count (default: none,
+    180 for more than 50 robots); ``progress``: a tqdm bar (None: only on a terminal).
     """
     path = Path(path)
     kind = format_for(path, fmt)
@@ -231,6 +232,8 @@ def animate(result, path, *, fps: float = 15.0, trail: float = 4.0, vision: bool
         ffmpeg = ffmpeg_executable()
         if ffmpeg is None:
             raise AnimationError(FFMPEG_HINT)
+    if max_frames is None and result.positions.shape[1] > 50:
+        max_frames = 180  # every frame of a big swarm changes many pixels: keep the GIF at a few MB
     frames, speed = frame_plan(result, fps=fps, max_seconds=max_seconds, speed=speed, max_frames=max_frames)
     from tqdm import tqdm
 

@@ -275,7 +275,7 @@ def trajectories(result, ax=None, *, title: Optional[str] = None, snapshots: Opt
                     ha="center", va="bottom", fontsize=8, color="0.15", zorder=9,
                     bbox=dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.75))
     draw_robots(ax, pos[0], radius, colours, face=False, linewidth=1.0, zorder=6)
-    draw_robots(ax, pos[-1], radius, colours, zorder=7, edge="black", linewidth=1.8)
+    draw_robots(ax, pos[-1], radius, colours, zorder=7, edge="black", linewidth=1.8 if n <= 30 else 0.7)
     if labels:
         for i in range(n):
             ax.annotate(str(i), tuple(pos[0, i]), xytext=(-5, 0), textcoords="offset points", ha="right",

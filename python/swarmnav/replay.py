@@ -8,7 +8,8 @@ run was recorded with introspection.
 Big runs are thinned so the file stays small: positions are rounded to centimetres, frames
 are subsampled to at most ``max_robot_frames`` robot-frames (introspection to
 ``max_intro_robot_frames``) and lines of sight are computed on at most
-``max_sight_robot_frames`` robot-frames (the page then shows the latest computed ones).
+``max_sight_robot_frames`` robot-frames and kept to ``max_sight_pairs`` pairs (the page
+then shows the latest computed ones).
 
 >>> import swarmnav, swarmnav.replay                                        # doctest: +SKIP
 >>> swarmnav.replay.write_replay(swarmnav.load_run("runs/paper-wall"), "wall.html")  # doctest: +SKIP
@@ -46,8 +47,8 @@ def _stride(total: int, per: int, budget: int) -> int:
     return max(1, -(-(total * per) // max(budget, 1)))
 
 
-def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_frames: int = 100_000,
-                max_sight_robot_frames: int = 200_000, max_sight_pairs: int = 400_000) -> dict:
+def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_frames: int = 40_000,
+                max_sight_robot_frames: int = 200_000, max_sight_pairs: int = 250_000) -> dict:
     """The JSON-ready dictionary the replay page reads (see the template for its use)."""
     pos = result.positions
     frames_total, n = pos.shape[:2]
@@ -79,7 +80,6 @@ def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_fram
         "frame_stride": int(stride),
         "times": np.round(result.times[frames], 3).tolist(),
         "pos": _ints(pos[frames], 100),  # cm, frame-major: frames × N × 2
-        "vel": _ints(result.velocities[frames], 100) if result.velocities is not None else None,  # cm/s
         "robots": {"radius": np.round(table.radius, 3).tolist(), "vision": np.round(table.vision_radius, 3).tolist(),
                    "group": table.group.astype(int).tolist(), "colour": colours, "arrival": arrival},
         "groups": [{"name": g.name, "target": [float(g.target[0]), float(g.target[1])],
@@ -99,19 +99,19 @@ def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_fram
 
 
 def _sight(result, frames: np.ndarray, n: int, budget: int, max_pairs: int) -> dict:
-    """Lines of sight on every ``every``-th embedded frame (as flat i, j lists)."""
+    """Lines of sight on every ``every``-th embedded frame (as flat i, j lists).
+
+    At most ``budget`` robot-frames are ray-cast; if the crowd then has more than
+    ``max_pairs`` pairs in all, every m-th of the computed frames is kept.
+    """
     every = _stride(len(frames), n, budget)
     chosen = list(range(0, len(frames), every))
-    pairs = []
-    total = 0
-    for k in chosen:
-        p = result.sight_pairs(int(frames[k]))
-        total += len(p)
-        if total > max_pairs:  # a dense crowd: keep what fits, the page says so
-            chosen = chosen[:len(pairs)]
-            break
-        pairs.append(np.asarray(p, np.int64).ravel().tolist())
-    return {"every": int(every), "frames": chosen, "pairs": pairs, "complete": len(chosen) == len(range(0, len(frames), every))}
+    pairs = [np.asarray(result.sight_pairs(int(frames[k])), np.int64).ravel() for k in chosen]
+    total = sum(len(p) // 2 for p in pairs)
+    thin = max(1, -(-total // max(max_pairs, 1)))
+    if thin > 1:
+        chosen, pairs, every = chosen[::thin], pairs[::thin], every * thin
+    return {"every": int(every), "frames": chosen, "pairs": [p.tolist() for p in pairs]}
 
 
 def _introspection(result, frames: np.ndarray, n: int, budget: int) -> Optional[dict]:

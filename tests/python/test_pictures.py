@@ -299,7 +299,7 @@ def test_replay_is_one_self_contained_file(tmp_path, intro_run):
     np.testing.assert_allclose(pos, intro_run.positions, atol=0.0051)  # rounded to cm
     assert d["intro"]["event_names"] == [str(x) for x in intro_run.introspection["event_names"]]
     assert len(d["intro"]["weights"]) == frames * n * 4
-    assert len(d["sight"]["frames"]) == frames and d["sight"]["complete"]
+    assert d["sight"]["frames"] == list(range(frames)) and d["sight"]["every"] == 1
     assert d["metrics"] == intro_run.metrics
     for control in ("play", "scrub", "speed", "show-sight", "show-vision", "show-forces", "fit"):
         assert f'id="{control}"' in page
@@ -318,6 +318,11 @@ def test_replay_thins_big_runs(wall_run):
     assert d["times"][-1] == pytest.approx(float(wall_run.times[-1]), abs=1e-3)  # the end is kept
     assert len(d["pos"]) == d["frames"] * n * 2
     assert len(d["sight"]["frames"]) <= 90 // n + 1 and d["sight"]["every"] > 1
+    assert d["sight"]["frames"][-1] + d["sight"]["every"] >= d["frames"]  # spread over the whole run
+    dense = replay.replay_data(wall_run, max_sight_pairs=50)
+    total = sum(len(p) // 2 for p in replay.replay_data(wall_run)["sight"]["pairs"])
+    thin = -(-total // 50)
+    assert dense["sight"]["every"] == thin and len(dense["sight"]["frames"]) == -(-frames // thin)
 
 
 def test_replay_escapes_script_breakers(wall_run):
