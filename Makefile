@@ -17,7 +17,7 @@ demo: install
 
 test-deps: system-deps
 	$(PYTHON) -m pip install --quiet ".[test,sweep,dask]"
-	@for f in .ci/*-deps.sh; do [ -f "$$f" ] && bash "$$f" || true; done
+	@for f in .ci/*-deps.sh; do [ -f "$$f" ] || continue; PYTHON=$(PYTHON) bash "$$f" || exit 1; done
 
 cpp-tests: system-deps
 	cmake -S . -B build/tests -G Ninja -DSWARMNAV_BUILD_BENCH=ON

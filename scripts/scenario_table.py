@@ -5,6 +5,8 @@
 
 Prints a Markdown table (the one in docs/scenarios.md). Seed s runs with world.seed=s and
 every group's start jitter set to --jitter (seed 0 with --jitter 0 is the file as written).
+``--traps u,v,nested,room,comb,spiral`` adds random trap families (swarmnav.traps): there
+seed s is the layout itself (trap-FAMILY-s).
 """
 from __future__ import annotations
 
@@ -20,6 +22,12 @@ def one(job):
     path, seed, jitter, controller, extra = job
     import swarmnav
 
+    if path.startswith("trap:"):  # a random trap family: seed picks the layout
+        from swarmnav import traps
+
+        s = swarmnav.parse_scenario(traps.document(path[5:], seed), source=path,
+                                    overrides=CONTROLLERS[controller] + list(extra))
+        return path, controller, seed, swarmnav.run(s, threads=1, progress=False).metrics
     s0 = swarmnav.load_scenario(path)
     overrides = [f"world.seed={seed}"] + [f"groups.{g}.start.jitter={jitter}" for g in range(len(s0.groups))]
     s = swarmnav.load_scenario(path, overrides + CONTROLLERS[controller] + list(extra))
@@ -35,9 +43,11 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--controllers", default="paper,potential_field")
     ap.add_argument("--set", dest="extra", action="append", default=[])
+    ap.add_argument("--traps", default="", help="also random trap families, e.g. u,v,room (swarmnav.traps)")
     ap.add_argument("--verbose", action="store_true", help="print every failing run")
     a = ap.parse_args()
     paths = a.scenarios or sorted(str(p) for p in Path("scenarios").glob("*.yaml"))
+    paths += [f"trap:{f}" for f in a.traps.split(",") if f]
     controllers = a.controllers.split(",")
     jobs = [(p, s, a.jitter, c, a.extra) for p in paths for c in controllers for s in range(a.seeds)]
     rows: dict = {}
@@ -47,14 +57,14 @@ def main() -> int:
             if a.verbose and not m["success"]:
                 print(f"  fail {Path(path).stem} {c} seed {seed}: {m['arrived']}/{m['robots']} arrived, "
                       f"collisions {m['collisions']}, clearance {m['min_clearance']}", file=sys.stderr)
-    print(f"| scenario | robots | controller | success | all arrived | runs with collisions | collisions (r-r / r-o) | min clearance r-r / r-o [m] | mean last arrival [s] |")
+    print(f"| scenario | robots | controller | success | robots arrived | runs with collisions | collisions (r-r / r-o) | min clearance r-r / r-o [m] | mean last arrival [s] |")
     print("|---|---|---|---|---|---|---|---|---|")
     for path in paths:
         for c in controllers:
             ms = [m for _, m in sorted(rows[(path, c)], key=lambda r: r[0])]
             n = len(ms)
             succ = sum(m["success"] for m in ms)
-            arrived = sum(m["arrived"] == m["robots"] for m in ms)
+            arrived = 100.0 * sum(m["arrived"] for m in ms) / sum(m["robots"] for m in ms)
             rr = sum(m["collisions"]["robot_robot"] for m in ms)
             ro = sum(m["collisions"]["robot_obstacle"] for m in ms)
             bad = sum((m["collisions"]["robot_robot"] + m["collisions"]["robot_obstacle"]) > 0 for m in ms)
@@ -62,7 +72,7 @@ def main() -> int:
             cro = min((m["min_clearance"]["robot_obstacle"] for m in ms if m["min_clearance"]["robot_obstacle"] is not None), default=None)
             last = [m["time_to_goal"]["max"] for m in ms if m["arrived"] == m["robots"]]
             fmt = lambda x: "-" if x is None else f"{x:.2f}"
-            print(f"| {Path(path).stem} | {ms[0]['robots']} | {c} | {succ}/{n} | {arrived}/{n} | {bad}/{n} | {rr} / {ro} "
+            print(f"| {Path(path).stem if not path.startswith('trap:') else path} | {ms[0]['robots']} | {c} | {succ}/{n} | {arrived:.0f} % | {bad}/{n} | {rr} / {ro} "
                   f"| {fmt(crr)} / {fmt(cro)} | {fmt(sum(last)/len(last)) if last else '-'} |")
     return 0
 
