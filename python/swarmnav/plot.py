@@ -29,6 +29,9 @@ OBSTACLE_EDGE = "0.15"
 GOAL_COLOUR = "#1a9850"
 SIGHT_COLOUR = "0.2"
 COLLISION_COLOUR = "red"
+# One marker shape per intermediate moment in Fig. 4 (the colour stays the robot's).
+SNAPSHOT_MARKERS = ("s", "^", "D", "p", "v", "h", "<", ">")
+_MARKER_BOOST = {"^": 1.2, "v": 1.2, "<": 1.2, ">": 1.2, "p": 1.15, "h": 1.1}  # equal visual weight
 
 
 def _pyplot():
@@ -209,15 +212,6 @@ def snapshot_frames(result, count: int, *, include_ends: bool = False) -> list[i
     return sorted(set(int(round(p)) for p in points))
 
 
-def _label_anchor(points: np.ndarray, reach: float) -> np.ndarray:
-    """Where to put a snapshot's time label: above the main cluster around the medoid robot."""
-    pts = points if len(points) <= 400 else points[np.linspace(0, len(points) - 1, 400).astype(int)]
-    d = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1)
-    medoid = pts[np.argmin(d.sum(axis=1))]
-    near = pts[np.linalg.norm(pts - medoid, axis=1) <= 2 * reach]
-    return np.array([medoid[0], near[:, 1].max()])
-
-
 def _summary(result) -> str:
     m = result.metrics
     c = m["collisions"]
@@ -265,15 +259,13 @@ def trajectories(result, ax=None, *, title: Optional[str] = None, snapshots: Opt
                 solid_capstyle="round")
     frames = snapshot_frames(result, snapshots)
     limits = scene_limits(result)
-    span = max(limits[0][1] - limits[0][0], limits[1][1] - limits[1][0])
-    for f in frames:
+    size = 7.0 if n <= 30 else 4.5
+    for k, f in enumerate(frames):
         if sight:
             draw_sight(ax, pos[f], result.sight_pairs(f), linewidth=0.9 if n <= 30 else 0.4)
-        draw_robots(ax, pos[f], radius, colours, zorder=6, edge="0.25", linewidth=0.5)
-        anchor = _label_anchor(pos[f], float(np.max(result.robots.vision_radius)))
-        ax.annotate(f"t = {result.times[f]:.0f} s", (anchor[0], anchor[1] + 0.012 * span),
-                    ha="center", va="bottom", fontsize=8, color="0.15", zorder=9,
-                    bbox=dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.75))
+        marker = SNAPSHOT_MARKERS[k % len(SNAPSHOT_MARKERS)]
+        ax.scatter(pos[f, :, 0], pos[f, :, 1], s=(size * _MARKER_BOOST.get(marker, 1.0)) ** 2, marker=marker,
+                   c=colours, edgecolors="0.15", linewidths=0.6, zorder=6)
     draw_robots(ax, pos[0], radius, colours, face=False, linewidth=1.0, zorder=6)
     draw_robots(ax, pos[-1], radius, colours, zorder=7, edge="black", linewidth=1.8 if n <= 30 else 0.7)
     if labels:
@@ -287,13 +279,13 @@ def trajectories(result, ax=None, *, title: Optional[str] = None, snapshots: Opt
     ax.set_title(title or f"{scenario.name}: {_summary(result)}")
     _style_axes(ax, limits)
     if legend:
-        times = ", ".join(f"{result.times[f]:.0f}" for f in frames)
         handles = [
             Line2D([], [], color=colours[0], linewidth=1.5, label="path (one colour per robot)"),
             Line2D([], [], linestyle="none", marker="o", markerfacecolor="white", markeredgecolor=colours[0],
                    label="start"),
-            Line2D([], [], linestyle="none", marker="o", markerfacecolor=colours[0], markeredgecolor="0.25",
-                   markeredgewidth=0.5, label=f"at t = {times} s" if frames else "intermediate positions"),
+            *[Line2D([], [], linestyle="none", marker=SNAPSHOT_MARKERS[k % len(SNAPSHOT_MARKERS)], markersize=6,
+                     markerfacecolor="0.6", markeredgecolor="0.15", label=f"at t = {result.times[f]:.1f} s")
+              for k, f in enumerate(frames)],
             Line2D([], [], linestyle="none", marker="o", markerfacecolor=colours[0], markeredgecolor="black",
                    markeredgewidth=1.8, label="end"),
         ]

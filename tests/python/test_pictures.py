@@ -108,7 +108,7 @@ def test_scene_limits_hold_paths_and_target(wall_run):
 
 
 def test_trajectories_draws_fig4_on_equal_axes(wall_run):
-    from matplotlib.collections import EllipseCollection, LineCollection
+    from matplotlib.collections import EllipseCollection, LineCollection, PathCollection
 
     ax = plot.trajectories(wall_run)
     try:
@@ -118,7 +118,11 @@ def test_trajectories_draws_fig4_on_equal_axes(wall_run):
         sight = [c for c in ax.collections if isinstance(c, LineCollection)]
         assert len(sight) == 4 and sum(len(c.get_segments()) for c in sight) > 0  # 4 moments, lines of sight
         disks = [c for c in ax.collections if isinstance(c, EllipseCollection)]
-        assert len(disks) == 4 + 2  # 4 moments + start + end
+        assert len(disks) == 2  # start and end, at the true robot radius
+        moments = [c for c in ax.collections if isinstance(c, PathCollection)]
+        assert len(moments) == 4 and all(len(c.get_offsets()) == 9 for c in moments)  # one marker shape each
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert sum(t.startswith("at t = ") for t in labels) == 4
         assert len(ax.lines) >= wall_run.positions.shape[1]  # one path per robot
         assert ax.get_legend() is not None
     finally:
