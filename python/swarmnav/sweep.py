@@ -535,7 +535,7 @@ class _Stop:
         if self.requested:
             raise KeyboardInterrupt
         self.requested = True
-        self._say("stopping: finishing the runs in flight (Ctrl-C again to drop them)")
+        self._say("stopping: no new runs start; finished runs are kept (Ctrl-C again to stop at once)")
 
     def interrupt(self) -> None:
         """What a KeyboardInterrupt raised inside a run means: stop after this."""
@@ -977,6 +977,15 @@ class Outcome:
     elapsed: float
     interrupted: bool = False
     engines: tuple = ()  # distinct engine builds in the rows (more than one: a rebuild mid-sweep)
+    engine_time: float = 0.0  # the wall_time of the runs run now, summed (the engine's own time)
+    workers: Optional[int] = None  # local pool size (None: Dask)
+
+    @property
+    def overhead(self) -> Optional[float]:
+        """Elapsed time over the ideal (engine time / workers), minus 1; None without a local pool."""
+        if not self.workers or self.engine_time <= 0:
+            return None
+        return self.elapsed / (self.engine_time / self.workers) - 1
 
 
 def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = None, client=None,
@@ -1024,6 +1033,8 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
                    smoothing=0.05, disable=None if progress is None else False)
     counts = collections.Counter(r.get("status") for k, r in finished.items() if k in by_key)
     journal = Journal(journal_path).open()
+    engine_time = [0.0]
+    pool_size = None if client is not None else (workers if workers is not None else default_workers())
 
     def emit(task: dict, result: dict) -> None:
         run_ = by_key[task["key"]]
@@ -1033,6 +1044,7 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
         journal.append(row)
         finished[run_.key] = row
         counts[row["status"]] += 1
+        engine_time[0] += row.get("wall_time") or 0.0
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s]), refresh=False)
@@ -1045,10 +1057,10 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
         try:
             if client is not None:
                 _run_dask(tasks, client, emit, stop, _fn)
-            elif (workers if workers is not None else default_workers()) == 0:
+            elif pool_size == 0:
                 _run_serial(tasks, emit, stop, _fn)
             else:
-                _run_local(tasks, workers or default_workers(), emit, stop, _fn)
+                _run_local(tasks, pool_size, emit, stop, _fn)
         except KeyboardInterrupt:  # the second Ctrl-C: runs in flight are dropped
             stop.requested = True
         finally:
@@ -1060,7 +1072,8 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
         interrupted = stop.requested
     outcome = Outcome(table=df, summary=summary, planned=len(runs), ran=len(finished) - initial,
                       reused=reused, stale=stale, elapsed=time.perf_counter() - started, interrupted=interrupted,
-                      engines=tuple(sorted({r.get("engine") for r in rows if r.get("engine")})))
+                      engines=tuple(sorted({r.get("engine") for r in rows if r.get("engine")})),
+                      engine_time=engine_time[0], workers=max(1, pool_size) if pool_size is not None else None)
     if interrupted:
         exc = SweepInterrupted(f"interrupted: {len(rows)} of {len(runs)} runs recorded in {out}")
         exc.outcome = outcome

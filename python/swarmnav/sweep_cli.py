@@ -116,6 +116,9 @@ def _report(outcome, grid_keys, out, quiet: bool) -> None:
     print(f"{outcome.planned} runs ({outcome.ran} run now, {outcome.reused} from the journal) in "
           f"{outcome.elapsed:.1f} s{f'; {bad} not ok (see the status and message columns)' if bad else ''}; "
           f"wrote {out}/results.parquet, results.csv, summary.csv, summary.md")
+    if outcome.overhead is not None and outcome.ran:
+        print(f"engine time {outcome.engine_time:.1f} s over {outcome.workers} worker(s): the sweep took "
+              f"{100 * outcome.overhead:+.0f} % over engine time / workers")
 
 
 def cmd_study(args) -> int:
