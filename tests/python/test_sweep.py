@@ -325,6 +325,16 @@ def test_a_run_that_kills_its_worker_is_recorded_and_the_rest_go_on(tmp_path):
     assert "killed its worker process" in df.loc[df["seed"] == 1, "message"].item()
 
 
+def test_workers_that_cannot_start_abort_the_sweep_without_blaming_runs(tmp_path):
+    # Spawned and forkserver workers re-import the main script: from standard input they cannot.
+    script = (f"import json\nfrom swarmnav.sweep import sweep\n"
+              f"sweep(json.loads({json.dumps(spec_doc())!r}), out={str(tmp_path / 'out')!r}, workers=2)\n")
+    r = subprocess.run([sys.executable, "-"], input=script, env=env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1 and "SweepAborted: cannot start worker processes" in r.stderr
+    assert "standard input" in r.stderr
+    assert journal_lines(tmp_path / "out") == []  # no run was recorded as an error
+
+
 # --- journal, interrupt, resume ---------------------------------------------------------------
 
 
@@ -455,6 +465,7 @@ def test_cli_sweep(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "| open-field | default | 3.5 " in r.stdout and "100 % (2/2)" in r.stdout
     assert "4 runs (4 run now, 0 from the journal)" in r.stdout
+    assert "engine time " in r.stdout and "over 2 worker(s)" in r.stdout
     assert len(pd.read_csv(tmp_path / "out" / "results.csv")) == 4
     again = cli("sweep", str(spec), "--out", str(tmp_path / "out"), "--workers", "2")
     assert again.returncode == 2 and "--resume" in again.stderr
