@@ -154,9 +154,10 @@ class _Scene:
         self.update(len(result.times) - 1, 99.9)  # the widest title, for the layout
         fig.canvas.draw()
         fig.set_layout_engine("none")  # freeze the layout: every frame has the same geometry
-        # Robots smaller than a few pixels vanish: draw them at least 10 px across.
+        # Robots smaller than a few pixels vanish: draw them at least 7 px across (5 px in
+        # big swarms, where a bigger disk would hide the gaps between robots).
         px_per_m = ax.transData.transform((1.0, 0.0))[0] - ax.transData.transform((0.0, 0.0))[0]
-        d = np.maximum(2 * radius, 10.0 / max(px_per_m, 1e-9))
+        d = np.maximum(2 * radius, (7.0 if n <= 30 else 5.0) / max(px_per_m, 1e-9))
         self.robots.set_widths(d)
         self.robots.set_heights(d)
         # Crop every frame to the drawn content (equal axes leave blank bands).
