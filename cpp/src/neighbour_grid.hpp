@@ -1,6 +1,8 @@
 #pragma once
 // A hashed uniform grid over robot positions, rebuilt every step by a counting sort.
-// Hashing keeps memory at O(N) however far apart robots wander.
+// Hashing keeps memory at O(N) however far apart robots wander. Each robot's position (and, when
+// given, velocity and radius) is copied into its slot in bucket order, so that a query reads a
+// few contiguous runs of memory instead of jumping through the robot arrays.
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -11,24 +13,42 @@ namespace swarmnav {
 
 class NeighbourGrid {
  public:
-  /// Buckets n positions (row-major n×2) into square cells of side `cell`.
-  void build(const double* positions, int n, double cell);
+  /// One robot as a query sees it (copies, in slot order).
+  struct Slot {
+    std::int64_t cx, cy;  ///< cell coordinates
+    double x, y;          ///< position
+    double vx, vy;        ///< velocity (0 when not given)
+    double radius;        ///< body radius (0 when not given)
+    int index;            ///< robot index
+  };
 
-  /// Calls f(j) for every robot j in the 3×3 cells around p (each robot once, p's own included),
-  /// in a fixed order that depends only on positions and indices.
+  /// Buckets n positions (row-major n×2) into square cells of side `cell`.
+  /// velocities (n×2) and radii (n) are optional and copied into the slots.
+  void build(const double* positions, int n, double cell, const double* velocities = nullptr,
+             const double* radii = nullptr);
+
+  /// Calls f(const Slot&) for every robot in the 3×3 cells around p (each robot once, p's own
+  /// included), in a fixed order that depends only on positions and indices: cells row by row,
+  /// robots of a cell by ascending index.
   template <class F>
-  void forEachNear(const Vec2& p, F&& f) const {
+  void forEachNearSlot(const Vec2& p, F&& f) const {
     const std::int64_t cx = cellOf(p.x()), cy = cellOf(p.y());
     for (std::int64_t dy = -1; dy <= 1; ++dy)
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
         const std::int64_t x = cx + dx, y = cy + dy;
         const std::uint32_t b = bucket(x, y);
-        for (std::uint32_t k = start_[b]; k < start_[b + 1]; ++k) {
-          const int j = order_[k];
+        const Slot* s = slots_.data() + start_[b];
+        const Slot* e = slots_.data() + start_[b + 1];
+        for (; s != e; ++s)
           // Another cell can share this bucket: keep only robots really in cell (x, y).
-          if (cell_x_[j] == x && cell_y_[j] == y) f(j);
-        }
+          if (s->cx == x && s->cy == y) f(*s);
       }
+  }
+
+  /// Calls f(j) for every robot j in the 3×3 cells around p, in the order of forEachNearSlot.
+  template <class F>
+  void forEachNear(const Vec2& p, F&& f) const {
+    forEachNearSlot(p, [&](const Slot& s) { f(s.index); });
   }
 
   double cellSize() const { return cell_; }
@@ -43,9 +63,8 @@ class NeighbourGrid {
 
   double cell_ = 1.0, inv_cell_ = 1.0;
   std::uint64_t mask_ = 0;
-  std::vector<std::int64_t> cell_x_, cell_y_;
   std::vector<std::uint32_t> bucket_of_, start_, fill_;
-  std::vector<int> order_;
+  std::vector<Slot> slots_;
 };
 
 }  // namespace swarmnav

@@ -19,10 +19,6 @@ struct LeafReader {
   }
 };
 
-/// Slack for comparing double geometry with Box2D's float geometry: far larger than float
-/// rounding at the given coordinate magnitude (relative 6e-8), so that every test stays conservative.
-double slack(double magnitude) { return 1e-4 + 4e-6 * magnitude; }
-
 /// Insertion sort: the lists are a handful of piece indices.
 void sortSmall(std::vector<int>& v) {
   for (std::size_t i = 1; i < v.size(); ++i) {

@@ -46,6 +46,17 @@ class ObstacleWorld {
   /// Whether the segment from→to hits any of the given pieces (same answer as rayCast(...) <= 1).
   bool blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const;
 
+  /// The ring of range rays: for every k, the ray from→from + dirs[k]·length is cast exactly as
+  /// rayCast(pieces, from, from + dirs[k]·length) would; hit(k, fraction) is called, in ray order,
+  /// for each ray that hits (fraction ≤ 1). dirs must be unit vectors.
+  template <class F>
+  void castRing(const std::vector<int>& pieces, const Vec2& from, const Vec2* dirs, int rays, double length,
+                F&& hit) const;
+
+  /// Slack for comparing double geometry with Box2D's float geometry: far larger than float
+  /// rounding at the given coordinate magnitude (relative 6e-8), so that every test stays conservative.
+  static double slack(double magnitude) { return 1e-4 + 4e-6 * magnitude; }
+
  private:
   struct Piece {
     b2Fixture* fixture = nullptr;
@@ -88,5 +99,54 @@ class ObstacleWorld {
   mutable std::vector<std::uint32_t> start_;  // bucket → first entry (CSR)
   mutable std::vector<Entry> entries_;
 };
+
+template <class F>
+void ObstacleWorld::castRing(const std::vector<int>& pieces, const Vec2& from, const Vec2* dirs, int rays,
+                             double length, F&& hit) const {
+  if (pieces.empty()) return;
+  ensureIndex();
+  // Each piece relative to the ray origin, with the reach of its bounding circle plus slack.
+  struct Near {
+    double vx, vy, reach;
+    const b2Fixture* fixture;
+  };
+  constexpr int kStack = 32;
+  Near stack[kStack];
+  std::vector<Near> heap;
+  Near* near = stack;
+  if (pieces.size() > kStack) {
+    heap.resize(pieces.size());
+    near = heap.data();
+  }
+  const double base = std::abs(from.x()) + std::abs(from.y()) + length;
+  int count = 0;
+  for (int k : pieces) {
+    const Piece& p = pieces_[k];
+    near[count++] = {p.cx - from.x(), p.cy - from.y(), p.radius + slack(base + p.radius), p.fixture};
+  }
+  b2RayCastInput in;
+  in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
+  for (int r = 0; r < rays; ++r) {
+    const Vec2 to = from + dirs[r] * length;
+    const double dx = dirs[r].x(), dy = dirs[r].y();
+    in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+    in.maxFraction = 1.0f;
+    double best = 2.0;
+    for (int q = 0; q < count; ++q) {
+      const Near& n = near[q];
+      const double along = n.vx * dx + n.vy * dy;
+      if (along < -n.reach || along > length + n.reach) continue;
+      const double across = n.vx * dy - n.vy * dx;
+      if (std::abs(across) > n.reach) continue;  // Box2D would report no hit: skipping changes nothing
+      b2RayCastOutput out;
+      // Pieces in ascending order, the ray clipped at each closer hit: as rayCast does.
+      if (n.fixture->RayCast(&out, in, 0) && out.fraction < best) {
+        best = out.fraction;
+        in.maxFraction = out.fraction;
+      }
+    }
+    if (best <= 1.0) hit(r, best);
+  }
+}
 
 }  // namespace swarmnav
