@@ -274,6 +274,10 @@ int main(int argc, char** argv) {
       state_hash = fnv(state_hash, world.velocities(), sizeof(double) * 2 * o.robots);
       const auto& f = world.framePositions();
       traj_hash = fnv(traj_hash, f.data(), f.size() * sizeof(double));
+#ifdef SWARM_BENCH_HAS_FLOAT32
+      const auto& f32 = world.framePositionsF32();
+      traj_hash = fnv(traj_hash, f32.data(), f32.size() * sizeof(float));
+#endif
       // Everything else the run decided: outcome, arrivals, collision log, robot memories.
       const Outcome& oc = world.outcome();
       for (double v : {oc.min_clearance_robot_robot, oc.min_clearance_robot_obstacle}) state_hash = fnv(state_hash, &v, 8);

@@ -1,12 +1,20 @@
 // The world: owns robots, obstacles and their Box2D mirrors, and runs one synchronous step as
 // sense (perception records from a snapshot) → decide (one controller call per robot) →
 // commit (integrate and move) → monitor (arrivals, collision onsets, clearances) → record.
+//
+// Sense, decide and integration run fused in one parallel loop: robot i is sensed, decided and
+// integrated into the back buffer of the state while every other robot still reads the front
+// one (the snapshot of the step's start); then the buffers swap. Nothing a robot's perception
+// reads is written during that loop, so the result is the same as three separate loops, in any
+// order and on any number of threads.
 #include "swarmnav/world.hpp"
 
 #include <box2d/box2d.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -27,6 +35,10 @@ double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+std::int64_t nanos(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+}
+
 bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
 
 std::string str(const Vec2& p) {
@@ -38,10 +50,24 @@ std::string str(const Vec2& p) {
 
 const char* kTermNames[kTermCount] = {"target", "group", "obstacle", "damping"};
 
+/// Robots per Box2D world of the kinematic mirror. Kinematic bodies never interact (no contacts),
+/// so splitting them over several worlds changes no body's state; it keeps each broad-phase tree
+/// small and lets the worlds step in parallel.
+constexpr int kMirrorShard = 1024;
+
+/// Robots sensed, then decided, then integrated as one block inside a parallel chunk: small enough
+/// that the block's perception records are still in cache when its controllers read them.
+constexpr std::int64_t kBlock = 64;
+
 /// Per-robot monitoring state: the overlaps seen after the previous step.
 struct OverlapState {
   std::vector<int> robots;     // partners j > i currently overlapping
   std::vector<int> obstacles;  // obstacle indices currently overlapping
+};
+
+/// Scratch of one parallel chunk.
+struct Scratch {
+  std::vector<int> near, now;
 };
 
 }  // namespace
@@ -49,15 +75,17 @@ struct OverlapState {
 struct World::Impl {
   WorldDef def;
   std::vector<RobotDef> robots;
-  std::vector<double> pos, vel;  // row-major N×2
+  std::vector<double> pos, vel;            // row-major N×2: the state now
+  std::vector<double> pos_back, vel_back;  // the other buffer: after a step, the state it sensed
+  std::vector<double> radius;              // body radii, for the grid
   std::vector<ObstacleDef> obstacles;
   std::vector<ObstaclePiece> pieces;
   ObstacleWorld obstacle_world;
   std::shared_ptr<const Controller> controller = std::make_shared<TargetController>();
   ThreadPool pool;
 
-  // Box2D mirror of the robots as kinematic bodies, in a world of their own.
-  std::unique_ptr<b2World> robot_world;
+  // Box2D mirror of the robots as kinematic bodies, in worlds of their own (kMirrorShard each).
+  std::vector<std::unique_ptr<b2World>> robot_worlds;
   std::vector<b2Body*> bodies;
 
   // Sense buffers, one per robot, reused every step (capacity stays allocated).
@@ -69,6 +97,7 @@ struct World::Impl {
   std::vector<Decision> decisions;
   NeighbourGrid grid;
   double cell = 1.0;
+  bool sensed = false;  // the sense buffers hold what the last step sensed (else: on demand)
 
   // Monitoring.
   std::vector<OverlapState> overlaps;
@@ -81,6 +110,7 @@ struct World::Impl {
 
   // Recording.
   std::vector<double> frame_pos, frame_vel, frame_time;
+  std::vector<float> frame_pos32, frame_vel32;
   std::vector<std::uint8_t> frame_event;
   std::vector<float> frame_weights, frame_terms, frame_forces;
   std::int64_t frames = 0;
@@ -95,13 +125,15 @@ struct World::Impl {
   Vec2 p(int i) const { return Vec2(vel[2 * i], vel[2 * i + 1]); }
 
   void start();
-  void senseRobot(int i, std::vector<int>& near);
+  void senseRobot(int i, Scratch& s);
   void decideRobot(int i);
+  void integrateRobot(int i);
+  void senseDecideIntegrate(PhaseTimes& t);
   void commit();
-  void monitorRobot(int i, std::vector<int>& near);
+  void monitorRobot(int i, Scratch& s);
   void monitor();
   void record();
-  Perception perception(int i) const;
+  Perception perception(int i, const double* P, const double* V) const;
 };
 
 World::World(const WorldDef& def) {
@@ -157,6 +189,7 @@ int World::addRobot(const RobotDef& r) {
   const Vec2 v0 = clampNorm(r.velocity, r.max_speed);
   impl_->pos.insert(impl_->pos.end(), {r.position.x(), r.position.y()});
   impl_->vel.insert(impl_->vel.end(), {v0.x(), v0.y()});
+  impl_->radius.push_back(r.radius);
   return index;
 }
 
@@ -201,6 +234,8 @@ void World::Impl::start() {
   clear_rr.assign(N, 1e300);
   clear_ro.assign(N, 1e300);
   arrival.assign(N, -1);
+  pos_back.assign(pos.size(), 0.0);
+  vel_back.assign(vel.size(), 0.0);
   ray_table_of.resize(N);
   for (int i = 0; i < N; ++i) {
     const int rays = robots[i].rays;
@@ -216,15 +251,15 @@ void World::Impl::start() {
     ray_table_of[i] = &it->second;
   }
   if (def.robot_bodies) {
-    robot_world = std::make_unique<b2World>(b2Vec2(0.0f, 0.0f));
     bodies.resize(N);
     for (int i = 0; i < N; ++i) {
+      if (i % kMirrorShard == 0) robot_worlds.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
       b2BodyDef bd;
       bd.type = b2_kinematicBody;
       bd.position.Set(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1]));
       bd.linearVelocity.Set(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1]));
       bd.userData.pointer = static_cast<uintptr_t>(i);
-      bodies[i] = robot_world->CreateBody(&bd);
+      bodies[i] = robot_worlds.back()->CreateBody(&bd);
       b2CircleShape shape;
       shape.m_radius = static_cast<float>(robots[i].radius);
       bodies[i]->CreateFixture(&shape, 1.0f);
@@ -232,26 +267,29 @@ void World::Impl::start() {
   }
   obstacle_world.finalize(cell);
   started = true;
-  grid.build(pos.data(), N, cell);
+  grid.build(pos.data(), N, cell, vel.data(), radius.data());
   monitor();  // the start state counts too (it should be clean: checkStart)
   record();
 }
 
-void World::Impl::senseRobot(int i, std::vector<int>& near) {
+void World::Impl::senseRobot(int i, Scratch& s) {
   const RobotDef& r = robots[i];
   const Vec2 qi = q(i), pi = p(i);
   const double vision = r.vision_radius;
+  std::vector<int>& near = s.near;
   obstacle_world.gatherDisk(qi, vision, near);  // every piece a ray or a line of sight could hit
 
   auto& nb = neighbours[i];
   nb.clear();
-  grid.forEachNear(qi, [&](int j) {
-    if (j == i) return;
-    const Vec2 d = q(j) - qi;
+  const bool los = def.line_of_sight && !near.empty();
+  grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
+    if (o.index == i) return;
+    const Vec2 qj(o.x, o.y);
+    const Vec2 d = qj - qi;
     const double dist2 = d.squaredNorm();
     if (dist2 > vision * vision || dist2 == 0.0) return;
-    if (def.line_of_sight && !near.empty() && obstacle_world.blocked(near, qi, q(j))) return;
-    nb.push_back({d, p(j) - pi, std::sqrt(dist2)});
+    if (los && obstacle_world.blocked(near, qi, qj)) return;
+    nb.push_back({d, Vec2(o.vx, o.vy) - pi, std::sqrt(dist2)});
   });
   // Canonical order, so that the sums in the controller never depend on robot indices.
   std::sort(nb.begin(), nb.end(), [](const NeighbourReading& a, const NeighbourReading& b) {
@@ -262,17 +300,16 @@ void World::Impl::senseRobot(int i, std::vector<int>& near) {
   rd.clear();
   if (near.empty()) return;  // nothing within range: every ray would miss
   const auto& dirs = *ray_table_of[i];
-  for (int k = 0; k < r.rays; ++k) {
-    const double f = obstacle_world.rayCast(near, qi, qi + dirs[k] * vision);
-    if (f <= 1.0) rd.push_back({dirs[k] * (f * vision), f * vision, k});
-  }
+  obstacle_world.castRing(near, qi, dirs.data(), r.rays, vision, [&](int k, double f) {
+    rd.push_back({dirs[k] * (f * vision), f * vision, k});
+  });
 }
 
-Perception World::Impl::perception(int i) const {
+Perception World::Impl::perception(int i, const double* P, const double* V) const {
   const RobotDef& r = robots[i];
   Perception pc;
-  pc.position = q(i);
-  pc.velocity = p(i);
+  pc.position = Vec2(P[2 * i], P[2 * i + 1]);
+  pc.velocity = Vec2(V[2 * i], V[2 * i + 1]);
   pc.target = r.target;
   pc.goal_radius = r.goal_radius;
   pc.radius = r.radius;
@@ -285,65 +322,116 @@ Perception World::Impl::perception(int i) const {
   return pc;
 }
 
-void World::Impl::decideRobot(int i) { decisions[i] = controller->decide(perception(i), memories[i]); }
+void World::Impl::decideRobot(int i) {
+  decisions[i] = controller->decide(perception(i, pos.data(), vel.data()), memories[i]);
+}
+
+void World::Impl::integrateRobot(int i) {
+  // Semi-implicit Euler (SPEC section 2): p ← clamp(p + u·dt, v_max); q ← q + p·dt, into the back buffer.
+  const double dt = def.dt;
+  const Vec2 v = clampNorm(p(i) + decisions[i].force * dt, robots[i].max_speed);
+  vel_back[2 * i] = v.x();
+  vel_back[2 * i + 1] = v.y();
+  pos_back[2 * i] = pos[2 * i] + v.x() * dt;
+  pos_back[2 * i + 1] = pos[2 * i + 1] + v.y() * dt;
+}
+
+void World::Impl::senseDecideIntegrate(PhaseTimes& t) {
+  std::atomic<std::int64_t> sense_ns{0}, decide_ns{0}, commit_ns{0};
+  std::atomic<int> first_bad{INT_MAX};
+  pool.parallelFor(n(), [&](std::int64_t b, std::int64_t e) {
+    Scratch s;
+    std::int64_t ns_sense = 0, ns_decide = 0, ns_commit = 0;
+    int bad = INT_MAX;
+    for (std::int64_t lo = b; lo < e; lo += kBlock) {
+      const std::int64_t hi = std::min(e, lo + kBlock);
+      const auto t0 = Clock::now();
+      for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
+      const auto t1 = Clock::now();
+      for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
+      const auto t2 = Clock::now();
+      for (std::int64_t i = lo; i < hi; ++i) {
+        if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i));
+        else bad = std::min(bad, static_cast<int>(i));
+      }
+      const auto t3 = Clock::now();
+      ns_sense += nanos(t0, t1);
+      ns_decide += nanos(t1, t2);
+      ns_commit += nanos(t2, t3);
+    }
+    sense_ns += ns_sense;
+    decide_ns += ns_decide;
+    commit_ns += ns_commit;
+    for (int cur = first_bad.load(); bad < cur && !first_bad.compare_exchange_weak(cur, bad);) {
+    }
+  });
+  const int i = first_bad.load();
+  if (i != INT_MAX) {
+    const Decision& d = decisions[i];
+    std::string culprit = "the total";
+    for (int k = 0; k < kTermCount; ++k)
+      if (!finite(d.terms[k]) || !std::isfinite(d.weights[k])) {
+        culprit = std::string("term '") + kTermNames[k] + "' = " + str(d.terms[k]);
+        break;
+      }
+    throw std::runtime_error("robot " + std::to_string(i) + " at step " + std::to_string(step + 1) +
+                             ": the force is not finite (" + culprit + ") at position " + str(q(i)));
+  }
+  const double total = static_cast<double>(sense_ns + decide_ns + commit_ns);
+  t.sense = total > 0 ? sense_ns / total : 1.0;
+  t.decide = total > 0 ? decide_ns / total : 0.0;
+  t.commit = total > 0 ? commit_ns / total : 0.0;
+}
 
 void World::Impl::commit() {
-  const int N = n();
-  const double dt = def.dt;
-  for (int i = 0; i < N; ++i) {
-    const Decision& d = decisions[i];
-    if (!finite(d.force)) {
-      std::string culprit = "the total";
-      for (int t = 0; t < kTermCount; ++t)
-        if (!finite(d.terms[t]) || !std::isfinite(d.weights[t])) {
-          culprit = std::string("term '") + kTermNames[t] + "' = " + str(d.terms[t]);
-          break;
-        }
-      throw std::runtime_error("robot " + std::to_string(i) + " at step " + std::to_string(step + 1) +
-                               ": the force is not finite (" + culprit + ") at position " + str(q(i)));
-    }
-  }
-  // Semi-implicit Euler (SPEC section 2): p ← clamp(p + u·dt, v_max); q ← q + p·dt.
-  for (int i = 0; i < N; ++i) {
-    const Vec2 v = clampNorm(p(i) + decisions[i].force * dt, robots[i].max_speed);
-    vel[2 * i] = v.x();
-    vel[2 * i + 1] = v.y();
-    pos[2 * i] += v.x() * dt;
-    pos[2 * i + 1] += v.y() * dt;
-  }
-  if (robot_world) {
-    for (int i = 0; i < N; ++i)
-      bodies[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
-    robot_world->Step(static_cast<float>(dt), 1, 1);
+  // The integrated state becomes the state; the old one stays behind as what this step sensed.
+  pos.swap(pos_back);
+  vel.swap(vel_back);
+  sensed = true;
+  if (!robot_worlds.empty()) {
+    const float dt = static_cast<float>(def.dt);
+    pool.parallelFor(
+        static_cast<std::int64_t>(robot_worlds.size()),
+        [&](std::int64_t b, std::int64_t e) {
+          for (std::int64_t w = b; w < e; ++w) {
+            const int lo = static_cast<int>(w) * kMirrorShard, hi = std::min(n(), lo + kMirrorShard);
+            for (int i = lo; i < hi; ++i)
+              bodies[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
+            robot_worlds[w]->Step(dt, 1, 1);
+          }
+        },
+        1);
   }
   ++step;
 }
 
-void World::Impl::monitorRobot(int i, std::vector<int>& near) {
+void World::Impl::monitorRobot(int i, Scratch& s) {
   const RobotDef& r = robots[i];
   const Vec2 qi = q(i);
   auto& st = overlaps[i];
   auto& events = new_collisions[i];
   events.clear();
 
-  std::vector<int> now;
+  std::vector<int>& now = s.now;
+  now.clear();
   double rr = 1e300;
-  grid.forEachNear(qi, [&](int j) {
-    if (j <= i) return;
-    const double gap = (q(j) - qi).norm() - r.radius - robots[j].radius;
+  grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
+    if (o.index <= i) return;
+    const double gap = (Vec2(o.x, o.y) - qi).norm() - r.radius - o.radius;
     rr = std::min(rr, gap);
-    if (gap < 0) now.push_back(j);
+    if (gap < 0) now.push_back(o.index);
   });
   std::sort(now.begin(), now.end());
   for (int j : now)
     if (!std::binary_search(st.robots.begin(), st.robots.end(), j)) events.push_back({step, false, i, j});
-  st.robots.swap(now);
+  if (now != st.robots) st.robots = now;
   clear_rr[i] = rr;
 
   now.clear();
   double ro = 1e300;
-  obstacle_world.gather(qi, r.vision_radius, near);
-  for (int k : near) {
+  // Within the vision radius, and never less than the body: an overlap is seen whatever the robot sees.
+  obstacle_world.gather(qi, std::max(r.vision_radius, r.radius), s.near);
+  for (int k : s.near) {
     const double gap = signedDistance(pieces[k], qi) - r.radius;
     ro = std::min(ro, gap);
     if (gap < 0) now.push_back(pieces[k].obstacle);
@@ -352,7 +440,7 @@ void World::Impl::monitorRobot(int i, std::vector<int>& near) {
   now.erase(std::unique(now.begin(), now.end()), now.end());
   for (int o : now)
     if (!std::binary_search(st.obstacles.begin(), st.obstacles.end(), o)) events.push_back({step, true, i, o});
-  st.obstacles.swap(now);
+  if (now != st.obstacles) st.obstacles = now;
   clear_ro[i] = ro;
 
   if (arrival[i] < 0 && (qi - r.target).norm() <= r.goal_radius) arrival[i] = step;
@@ -360,8 +448,8 @@ void World::Impl::monitorRobot(int i, std::vector<int>& near) {
 
 void World::Impl::monitor() {
   pool.parallelFor(n(), [&](std::int64_t b, std::int64_t e) {
-    std::vector<int> near;
-    for (std::int64_t i = b; i < e; ++i) monitorRobot(static_cast<int>(i), near);
+    Scratch s;
+    for (std::int64_t i = b; i < e; ++i) monitorRobot(static_cast<int>(i), s);
   });
   // Serial reduction in robot order: the log and the counters never depend on threads.
   int arrived = 0;
@@ -381,8 +469,13 @@ void World::Impl::monitor() {
 void World::Impl::record() {
   if (def.record_every <= 0 || step % def.record_every != 0) return;
   const int N = n();
-  frame_pos.insert(frame_pos.end(), pos.begin(), pos.end());
-  if (def.record_velocities) frame_vel.insert(frame_vel.end(), vel.begin(), vel.end());
+  if (def.record_float32) {
+    frame_pos32.insert(frame_pos32.end(), pos.begin(), pos.end());
+    if (def.record_velocities) frame_vel32.insert(frame_vel32.end(), vel.begin(), vel.end());
+  } else {
+    frame_pos.insert(frame_pos.end(), pos.begin(), pos.end());
+    if (def.record_velocities) frame_vel.insert(frame_vel.end(), vel.begin(), vel.end());
+  }
   frame_time.push_back(step * def.dt);
   if (def.introspection) {
     const bool fresh = step > 0;  // frame 0 has no decision behind it
@@ -408,25 +501,20 @@ std::int64_t World::step(std::int64_t count, const std::function<bool()>& keep_g
   for (; done < count; ++done) {
     if (keep_going && !keep_going()) break;
     const auto t0 = Clock::now();
-    m.pool.parallelFor(m.n(), [&](std::int64_t b, std::int64_t e) {
-      std::vector<int> near;
-      for (std::int64_t i = b; i < e; ++i) m.senseRobot(static_cast<int>(i), near);
-    });
+    PhaseTimes share;
+    m.senseDecideIntegrate(share);
     const auto t1 = Clock::now();
-    m.pool.parallelFor(m.n(), [&](std::int64_t b, std::int64_t e) {
-      for (std::int64_t i = b; i < e; ++i) m.decideRobot(static_cast<int>(i));
-    });
-    const auto t2 = Clock::now();
     m.commit();
-    const auto t3 = Clock::now();
-    m.grid.build(m.pos.data(), m.n(), m.cell);
+    const auto t2 = Clock::now();
+    m.grid.build(m.pos.data(), m.n(), m.cell, m.vel.data(), m.radius.data());
     m.monitor();
     m.record();
-    const auto t4 = Clock::now();
-    m.times.sense += seconds(t0, t1);
-    m.times.decide += seconds(t1, t2);
-    m.times.commit += seconds(t2, t3);
-    m.times.monitor += seconds(t3, t4);
+    const auto t3 = Clock::now();
+    const double fused = seconds(t0, t1);
+    m.times.sense += fused * share.sense;
+    m.times.decide += fused * share.decide;
+    m.times.commit += fused * share.commit + seconds(t1, t2);
+    m.times.monitor += seconds(t2, t3);
   }
   return done;
 }
@@ -452,9 +540,10 @@ Perception World::perceptionOf(int i) {
   Impl& m = *impl_;
   if (i < 0 || i >= m.n()) throw std::out_of_range("robot index " + std::to_string(i) + " out of range");
   if (!m.started) m.start();
-  std::vector<int> near;
-  m.senseRobot(i, near);  // sense the current state: the next step re-senses everyone anyway
-  return m.perception(i);
+  if (m.sensed) return m.perception(i, m.pos_back.data(), m.vel_back.data());  // what the last step sensed
+  Scratch s;
+  m.senseRobot(i, s);  // step 0: sense the current state (the first step re-senses everyone anyway)
+  return m.perception(i, m.pos.data(), m.vel.data());
 }
 
 std::vector<std::pair<int, int>> World::sightPairs(const double* positions) const {
@@ -498,6 +587,8 @@ double World::meanRayHits() const {
 std::int64_t World::frameCount() const { return impl_->frames; }
 const std::vector<double>& World::framePositions() const { return impl_->frame_pos; }
 const std::vector<double>& World::frameVelocities() const { return impl_->frame_vel; }
+const std::vector<float>& World::framePositionsF32() const { return impl_->frame_pos32; }
+const std::vector<float>& World::frameVelocitiesF32() const { return impl_->frame_vel32; }
 const std::vector<double>& World::frameTimes() const { return impl_->frame_time; }
 const std::vector<std::uint8_t>& World::frameEvents() const { return impl_->frame_event; }
 const std::vector<float>& World::frameWeights() const { return impl_->frame_weights; }
@@ -507,11 +598,22 @@ std::vector<std::string> World::eventNames() const { return impl_->controller->e
 
 std::uint64_t World::recordingBytes(std::int64_t steps) const {
   const Impl& m = *impl_;
-  if (m.def.record_every <= 0) return 0;
-  const std::uint64_t frames = static_cast<std::uint64_t>(steps / m.def.record_every + 1);
-  std::uint64_t per_robot = 16 + (m.def.record_velocities ? 16 : 0);
+  const std::int64_t k = m.def.record_every;
+  if (k <= 0 || steps < 0) return 0;
+  // Frames at the multiples of k in (step, step + steps], and frame 0 if the world has not started.
+  const std::int64_t from = m.step, to = m.step + steps;
+  const std::uint64_t frames = static_cast<std::uint64_t>(to / k - from / k + (m.started ? 0 : 1));
+  const std::uint64_t real = m.def.record_float32 ? 4 : 8;
+  std::uint64_t per_robot = 2 * real + (m.def.record_velocities ? 2 * real : 0);
   if (m.def.introspection) per_robot += 1 + 16 + 32 + 8;
   return frames * (per_robot * static_cast<std::uint64_t>(m.n()) + 8);
+}
+
+std::uint64_t World::recordedBytes() const {
+  const Impl& m = *impl_;
+  return m.frame_pos.size() * 8 + m.frame_vel.size() * 8 + m.frame_pos32.size() * 4 + m.frame_vel32.size() * 4 +
+         m.frame_time.size() * 8 + m.frame_event.size() + 4 * (m.frame_weights.size() + m.frame_terms.size() +
+                                                              m.frame_forces.size());
 }
 
 }  // namespace swarmnav

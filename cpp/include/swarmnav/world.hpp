@@ -19,6 +19,9 @@ struct WorldDef {
   int threads = 0;           ///< worker threads for sense and decide; 0 = all cores
   int record_every = 1;      ///< keep positions every k-th step; 0 = no trajectory
   bool record_velocities = true;  ///< also keep velocities in the trajectory
+  /// Keep the trajectory as float32 (framePositionsF32/frameVelocitiesF32, half the memory;
+  /// float32 resolves about 0.1 mm at 1 km) instead of float64 (framePositions/frameVelocities).
+  bool record_float32 = false;
   bool introspection = false;     ///< record event, α β γ δ and terms per robot and frame
   bool line_of_sight = true;      ///< obstacles block robot–robot vision
   bool robot_bodies = true;       ///< mirror robots as Box2D kinematic bodies (see docs)
@@ -55,7 +58,10 @@ struct Outcome {
   double min_clearance_robot_obstacle = 1e300;  ///< m
 };
 
-/// Wall-clock time spent in each phase since the world was made, s.
+/// Wall-clock time spent in each phase since the world was made, s. Sense and decide run fused in
+/// one parallel loop (each robot is decided right after it is sensed); that loop's wall time is
+/// split between them in proportion to the thread time each took. Commit includes the Box2D robot
+/// mirror; monitor includes the neighbour-grid rebuild and the recording.
 struct PhaseTimes {
   double sense = 0.0, decide = 0.0, commit = 0.0, monitor = 0.0;
 };
@@ -107,6 +113,7 @@ class World {
   /// Each robot's memory (for introspection and tests).
   const std::vector<RobotMemory>& memories() const;
   /// The perception record robot i received in the last step (built on demand for step 0).
+  /// Its spans stay valid until the next step.
   Perception perceptionOf(int i);
   /// Neighbour pairs (i < j) that see each other at the given positions (N×2 row-major).
   std::vector<std::pair<int, int>> sightPairs(const double* positions) const;
@@ -115,9 +122,13 @@ class World {
   double meanRayHits() const;
 
   // Recording: frames of positions (and velocities) every record_every steps, frame 0 = start.
+  // The recording grows frame by frame (nothing is reserved for the whole run up front);
+  // recordingBytes says how much a run will need.
   std::int64_t frameCount() const;
-  const std::vector<double>& framePositions() const;   ///< frames × N × 2
-  const std::vector<double>& frameVelocities() const;  ///< frames × N × 2 (empty when off)
+  const std::vector<double>& framePositions() const;   ///< frames × N × 2 (empty with record_float32)
+  const std::vector<double>& frameVelocities() const;  ///< frames × N × 2 (empty when off or float32)
+  const std::vector<float>& framePositionsF32() const;   ///< frames × N × 2 with record_float32, else empty
+  const std::vector<float>& frameVelocitiesF32() const;  ///< frames × N × 2 with record_float32 (and velocities)
   const std::vector<double>& frameTimes() const;       ///< frames
   // Introspection, per frame and robot (empty unless WorldDef::introspection):
   const std::vector<std::uint8_t>& frameEvents() const;  ///< frames × N
@@ -126,8 +137,11 @@ class World {
   const std::vector<float>& frameForces() const;         ///< frames × N × 2 (u_i)
   /// Names of the controller's events.
   std::vector<std::string> eventNames() const;
-  /// Bytes the recording will need for `steps` more steps.
+  /// Bytes the recording will add over `steps` more steps (the start frame included when the
+  /// world has not stepped yet), with the settings of WorldDef. 0 when record_every is 0.
   std::uint64_t recordingBytes(std::int64_t steps) const;
+  /// Bytes the recording holds now.
+  std::uint64_t recordedBytes() const;
 
  private:
   struct Impl;
