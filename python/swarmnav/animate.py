@@ -252,6 +252,14 @@ def animate(result, path, *, fps: float = 15.0, trail: float = 4.0, vision: bool
     return path
 
 
+def _pil_constants():
+    from PIL import Image
+
+    quantize = getattr(Image, "Quantize", Image)  # enums since Pillow 9.1, plain constants before
+    dither = getattr(Image, "Dither", Image)
+    return quantize.MEDIANCUT, dither.NONE
+
+
 def gif_palette(first, key_colours, *, tints=(1.0, 0.7, 0.45, 0.22)):
     """One palette for the whole film, so nothing flickers and unchanged regions cost nothing.
 
@@ -262,6 +270,7 @@ def gif_palette(first, key_colours, *, tints=(1.0, 0.7, 0.45, 0.22)):
     from matplotlib.colors import to_rgb
     from PIL import Image
 
+    mediancut, no_dither = _pil_constants()
     entries = []
     for c in key_colours:
         rgb = np.asarray(to_rgb(c))
@@ -269,7 +278,7 @@ def gif_palette(first, key_colours, *, tints=(1.0, 0.7, 0.45, 0.22)):
             entries.append(tuple(int(round(255 * v)) for v in t * rgb + (1 - t)))
     entries += [(g, g, g) for g in np.linspace(0, 255, 24).astype(int)]
     entries = list(dict.fromkeys(entries))[:200]
-    rest = first.quantize(colors=256 - len(entries), method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    rest = first.quantize(colors=256 - len(entries), method=mediancut, dither=no_dither)
     extra = rest.getpalette()[: 3 * (256 - len(entries))]
     flat = [v for e in entries for v in e] + extra
     flat += [255] * (768 - len(flat))
@@ -285,12 +294,13 @@ def _write_gif(scene: _Scene, frames, speed, fps, path: Path, bar) -> None:
 
     images = []
     palette = None
+    _, no_dither = _pil_constants()
     for f in frames:
         scene.update(int(f), speed)
         img = Image.fromarray(scene.rgb())
         if palette is None:
             palette = gif_palette(img, scene.key_colours)
-        images.append(img.quantize(palette=palette, dither=Image.Dither.NONE))
+        images.append(img.quantize(palette=palette, dither=no_dither))
         bar.update(1)
     duration = max(20, int(round(1000.0 / fps / 10.0)) * 10)  # GIF delays are in 10 ms units
     durations = [duration] * len(images)

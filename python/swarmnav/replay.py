@@ -138,7 +138,7 @@ def _introspection(result, frames: np.ndarray, n: int, budget: int) -> Optional[
 
 def template_text() -> str:
     """The HTML/JS template (package data)."""
-    return resources.files("swarmnav").joinpath("templates", TEMPLATE).read_text(encoding="utf-8")
+    return resources.files("swarmnav").joinpath("templates").joinpath(TEMPLATE).read_text(encoding="utf-8")
 
 
 def replay_html(result, **kwargs) -> str:
