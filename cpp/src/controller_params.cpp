@@ -117,6 +117,9 @@ std::vector<ParamInfo> makeRegistry() {
   r.push_back(number("arrived_clearance", "m",
                      "arrived robots back away from the target to goal_radius + this (their target term)",
                      &C::arrived_clearance));
+  r.push_back(number("arrived_band", "m",
+                     "arrived robots are pulled back gently beyond goal_radius + arrived_clearance + this",
+                     &C::arrived_band));
   r.push_back(number("speed_average_time", "s", "time constant of the running average of own speed",
                      &C::speed_average_time, 1e-6));
   r.push_back(number("trap_speed", "m/s", "trapped when the average speed stays below this", &C::trap_speed));
@@ -127,7 +130,7 @@ std::vector<ParamInfo> makeRegistry() {
                      &C::trap_obstacle_distance));
   r.push_back(number("escape_progress", "m", "an escape ends this much closer to the goal than it began",
                      &C::escape_progress));
-  r.push_back(number("escape_timeout", "s", "an escape that lasts longer flips the side", &C::escape_timeout, 1e-6));
+  r.push_back(number("escape_timeout", "s", "an escape that gets no closer to the goal for this long flips the side", &C::escape_timeout, 1e-6));
   addWeights(r, "too_close", &C::too_close);
   addWeights(r, "arrived", &C::arrived);
   addWeights(r, "trapped", &C::trapped);

@@ -39,7 +39,7 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
   if (c.use_target)
     d.terms[int(Term::Target)] =
         memory.arrived && c.use_priority
-            ? makeRoomForce(p.position, p.target, p.goal_radius + c.arrived_clearance, c.u_max)  // done: make room
+            ? makeRoomForce(p.position, p.target, p.goal_radius + c.arrived_clearance, c.arrived_band, c.u_max)
             : targetForce(p.position, p.target, c.u_max);                                          // eq. 2
   if (c.use_group)
     d.terms[int(Term::Group)] = groupForce(p.neighbours, c.group_phi, c.d_formation, c.c1, c.group_law);

@@ -37,7 +37,13 @@ void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, 
 
   const bool near_goal = goal_distance <= p.goal_radius + params.near_goal_margin;
   if (m.trapped) {
-    m.trapped_time += dt;
+    // The flip timer runs only while the escape makes no headway towards the goal.
+    if (goal_distance < m.escape_best - params.trap_progress) {
+      m.escape_best = goal_distance;
+      m.trapped_time = 0.0;
+    } else {
+      m.trapped_time += dt;
+    }
     // Leave the wall once clearly closer than where the trap began, or (as in Bug2) once no
     // farther and the way to the target is open.
     const bool escaped = goal_distance < m.trap_goal_distance - params.escape_progress ||
@@ -60,6 +66,7 @@ void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, 
     if (stalled || slow) {
       m.trapped = true;
       m.trap_goal_distance = goal_distance;
+      m.escape_best = goal_distance;
       m.trapped_time = 0.0;
     }
   }

@@ -25,9 +25,11 @@ double phiDerivative(double n, const PhiShape& s);
 /// sat(q_target − q, u_max): the offset to the target with its norm clamped   (eq. 2)
 Vec2 targetForce(const Vec2& position, const Vec2& target, double u_max);
 
-/// For an arrived robot: a push away from the target while closer than `clear_radius`, from u_max at
-/// the target down to 0 at clear_radius, so that arrived robots make room for the others.
-Vec2 makeRoomForce(const Vec2& position, const Vec2& target, double clear_radius, double u_max);
+/// For an arrived robot (its target term): a push away from the target while closer than
+/// `clear_radius` (u_max at the target down to 0), nothing up to `clear_radius + band`, and
+/// beyond that a gentle pull back (1 m/s² per metre, at most u_max), so that arrived robots make
+/// room for the others without drifting off.
+Vec2 makeRoomForce(const Vec2& position, const Vec2& target, double clear_radius, double band, double u_max);
 
 /// Σ_j [ law(‖q_j − q_i‖ − d_formation)·n̂_ij + c1·(p_j − p_i) ] over the perceived neighbours   (eq. 3)
 Vec2 groupForce(Span<NeighbourReading> neighbours, const PhiShape& shape, double d_formation, double c1,

@@ -19,7 +19,8 @@ struct RobotMemory {
   double since_progress = 0.0;    ///< s since best_goal_distance last improved enough
   bool trapped = false;           ///< in the trapped (escape) mode
   double trap_goal_distance = 0;  ///< goal distance when the trap was detected, m
-  double trapped_time = 0.0;      ///< s spent in the current escape
+  double trapped_time = 0.0;      ///< s since the escape last got closer to the goal
+  double escape_best = 0.0;       ///< closest to the goal during the current escape, m
   bool arrived = false;           ///< has been within its goal radius
   double time = 0.0;              ///< own clock, s
 };

@@ -47,13 +47,14 @@ struct ControllerParams {
   double crowded_neighbours = 6;        ///< event crowded at this many neighbours or more
   double near_goal_margin = 4.0;        ///< event near_goal within goal_radius + this, m
   double arrived_clearance = 1.5;       ///< arrived robots back away to goal_radius + this, m
+  double arrived_band = 4.0;            ///< ...and are pulled back when farther than that plus this, m
   double speed_average_time = 2.0;      ///< time constant of the own-speed average, s
   double trap_speed = 0.3;              ///< trapped when the average speed stays below this, m/s
   double trap_time = 4.0;               ///< ...or no progress of trap_progress for this long, s
   double trap_progress = 0.5;           ///< progress towards the goal that resets the trap timer, m
   double trap_obstacle_distance = 3.0;  ///< only trapped with an obstacle this close, m
   double escape_progress = 1.0;         ///< the escape ends once this much closer than at its start, m
-  double escape_timeout = 40.0;         ///< an escape that takes longer flips side, s
+  double escape_timeout = 40.0;         ///< an escape that gets no closer for this long flips side, s
   // Priority table (event → α, β, γ, δ)
   Weights too_close{0.3, 5.0, 3.0, 1.0};
   Weights arrived{1.0, 1.0, 1.0, 2.0};
