@@ -226,7 +226,7 @@ def _seeds(value: Any, source: str) -> tuple:
 
 
 def _expand_paths(entries: Any, base: Path, source: str, key: str) -> list:
-    """Scenario paths from a list of file names and glob patterns, in the order given."""
+    """(path, as shown, index in the spec's list) for a list of file names and glob patterns."""
     if isinstance(entries, str):
         entries = [entries]
     if not isinstance(entries, list) or (key == "scenarios" and not entries):
@@ -244,12 +244,12 @@ def _expand_paths(entries: Any, base: Path, source: str, key: str) -> list:
                                                    f"(paths are relative to the spec's folder {base})")
             shown = [m if path.is_absolute() else os.path.relpath(m, base) if base != Path(".") else m
                      for m in matches]
-            out += [(Path(m), s) for m, s in zip(matches, shown)]
+            out += [(Path(m), s, i) for m, s in zip(matches, shown)]
         else:
             if key == "scenarios" and not full.is_file():
                 raise SweepError(source, (key, i), f"no such scenario file: {full} "
                                                    f"(paths are relative to the spec's folder)")
-            out.append((full, entry))
+            out.append((full, entry, i))
     return out
 
 
@@ -294,9 +294,9 @@ def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") 
         if key in doc and not isinstance(doc[key], str):
             raise SweepError(source, (key,), f"must be text (got {doc[key]!r})")
 
-    excluded = {p.resolve() for p, _ in _expand_paths(doc.get("exclude") or [], base, source, "exclude")}
+    excluded = {p.resolve() for p, _, _ in _expand_paths(doc.get("exclude") or [], base, source, "exclude")}
     scenarios, seen = [], {}
-    for i, (path, shown) in enumerate(_expand_paths(doc["scenarios"], base, source, "scenarios")):
+    for path, shown, i in _expand_paths(doc["scenarios"], base, source, "scenarios"):
         if path.resolve() in excluded or path.resolve() in {p for p in seen.values()}:
             continue
         entry = _read_scenario(path, shown, source, ("scenarios", i))

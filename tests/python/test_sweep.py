@@ -96,6 +96,7 @@ def test_spec_defaults_and_key_normalisation():
     ({"overrides": {"robot.rays": 8}, "grid": {"robot.rays": [16]}}, "overrides.robot.rays", "also a grid key"),
     ({"scenarios": ["no/such/file.yaml"]}, "scenarios[0]", "no such scenario file"),
     ({"scenarios": ["no/such/*.yaml"]}, "scenarios[0]", "matches no file"),
+    ({"scenarios": [str(SCENARIOS / "paper-*.yaml"), "no/such.yaml"]}, "scenarios[1]", "no such scenario file"),
     ({"name": 3}, "name", "must be text"),
 ])
 def test_spec_errors_name_the_key(change, where, reason):
