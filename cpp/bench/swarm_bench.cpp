@@ -19,12 +19,21 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
+
 #include "swarmnav/paper_controller.hpp"
 #include "swarmnav/world.hpp"
 
 namespace {
 
 using namespace swarmnav;
+
+/// CPU time of the whole process (all threads), s: steadier than wall time on a busy host.
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct Options {
   long robots = 10000;
@@ -246,14 +255,16 @@ int main(int argc, char** argv) {
     const auto w1 = Clock::now();
     const PhaseTimes before = world.phaseTimes();
     // Timed steps in up to 10 slices, sampling what the robots see after each one.
-    double wall = 0.0, neighbours = 0.0, hits = 0.0;
+    double wall = 0.0, cpu = 0.0, neighbours = 0.0, hits = 0.0;
     int samples = 0;
     const long slices = std::min<long>(10, o.steps);
     long done = 0;
     for (long k = 0; k < slices; ++k) {
       const long n = (o.steps * (k + 1)) / slices - done;
       const auto t0 = Clock::now();
+      const double c0 = processCpuSeconds();
       world.step(n);
+      cpu += processCpuSeconds() - c0;
       wall += std::chrono::duration<double>(Clock::now() - t0).count();
       done += n;
       neighbours += world.meanNeighbours();
@@ -303,13 +314,13 @@ int main(int argc, char** argv) {
           "{\"robots\": %ld, \"steps\": %ld, \"warmup\": %ld, \"threads\": %d, \"rays\": %d, \"spacing\": %g, "
           "\"obstacle_density\": %g, \"obstacles\": %d, \"seed\": %llu, \"robot_bodies\": %s, \"record\": %d, "
           "\"wall_seconds\": %.6f, \"warmup_seconds\": %.6f, \"robot_steps_per_second\": %.6g, \"ms_per_step\": %.6g, "
-          "\"ns_per_robot_step\": %.6g, "
+          "\"ns_per_robot_step\": %.6g, \"cpu_seconds\": %.6f, \"robot_steps_per_cpu_second\": %.6g, "
           "\"phase_shares\": {\"sense\": %.4f, \"decide\": %.4f, \"commit\": %.4f, \"monitor\": %.4f}, "
           "\"neighbours_per_robot\": %.4f, \"ray_hits_per_robot\": %.4f, \"collisions\": {\"robot_robot\": %d, "
           "\"robot_obstacle\": %d}, \"recording_bytes\": %llu",
           o.robots, o.steps, o.warmup, world.threadCount(), o.rays, o.spacing, o.density, world.obstacleCount(),
           static_cast<unsigned long long>(o.seed), o.bodies ? "true" : "false", o.record, wall, setup, rate, ms,
-          1e9 / rate, sense / phases, decide / phases, commit / phases, monitor / phases, neighbours / samples,
+          1e9 / rate, cpu, static_cast<double>(o.robots) * o.steps / cpu, sense / phases, decide / phases, commit / phases, monitor / phases, neighbours / samples,
           hits / samples, out.robot_robot_collisions, out.robot_obstacle_collisions,
           static_cast<unsigned long long>(world.recordingBytes(0)));
       if (o.hash)
@@ -322,6 +333,8 @@ int main(int argc, char** argv) {
       std::printf("  %ld timed steps after %ld warm-up steps (%.3f s): %.3f s\n", o.steps, o.warmup, setup, wall);
       std::printf("  robot-steps/s         %.4g  (%.1f ns per robot-step)\n", rate, 1e9 / rate);
       std::printf("  ms per step           %.4g\n", ms);
+      std::printf("  CPU time              %.3f s (%.4g robot-steps per CPU second)\n", cpu,
+                  static_cast<double>(o.robots) * o.steps / cpu);
       std::printf("  phases                sense %.1f %%  decide %.1f %%  commit %.1f %%  monitor %.1f %%\n",
                   100 * sense / phases, 100 * decide / phases, 100 * commit / phases, 100 * monitor / phases);
       std::printf("  per robot             %.2f neighbours, %.2f ray hits\n", neighbours / samples, hits / samples);

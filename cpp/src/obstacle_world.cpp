@@ -19,16 +19,6 @@ struct LeafReader {
   }
 };
 
-/// Insertion sort: the lists are a handful of piece indices.
-void sortSmall(std::vector<int>& v) {
-  for (std::size_t i = 1; i < v.size(); ++i) {
-    const int x = v[i];
-    std::size_t j = i;
-    for (; j > 0 && v[j - 1] > x; --j) v[j] = v[j - 1];
-    v[j] = x;
-  }
-}
-
 }  // namespace
 
 ObstacleWorld::ObstacleWorld() : world_(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f))) {
@@ -87,7 +77,7 @@ void ObstacleWorld::buildIndex(double cell) const {
   all.upperBound.Set(FLT_MAX, FLT_MAX);
   bp.Query(&reader, all);
   for (const auto& [k, fat] : leaves) pieces_[k].fat = fat;
-  std::uint64_t entries = 0;
+  std::uint64_t count = 0;
   for (int k = 0; k < n; ++k) {
     Piece& p = pieces_[k];
     p.fixture = fixtures_[k];
@@ -108,43 +98,73 @@ void ObstacleWorld::buildIndex(double cell) const {
     }
     p.lo_x = p.fat.lowerBound.x, p.lo_y = p.fat.lowerBound.y;
     p.hi_x = p.fat.upperBound.x, p.hi_y = p.fat.upperBound.y;
-    p.cell_x0 = cellOf(p.lo_x), p.cell_y0 = cellOf(p.lo_y);
-    entries += static_cast<std::uint64_t>(cellOf(p.hi_x) - p.cell_x0 + 1) * static_cast<std::uint64_t>(cellOf(p.hi_y) - p.cell_y0 + 1);
+    count += static_cast<std::uint64_t>(cellOf(p.hi_x) - cellOf(p.lo_x) + 3) *
+             static_cast<std::uint64_t>(cellOf(p.hi_y) - cellOf(p.lo_y) + 3);
   }
   std::uint64_t buckets = 16;
-  while (buckets < 2 * entries) buckets <<= 1;
+  while (buckets < 2 * count) buckets <<= 1;
   mask_ = buckets - 1;
-  // Counting sort of (cell, piece) entries by bucket; within a bucket, pieces ascend.
-  start_.assign(buckets + 1, 0);
-  auto forEachCell = [&](const Piece& p, auto&& f) {
-    for (std::int64_t y = p.cell_y0; y <= cellOf(p.hi_y); ++y)
-      for (std::int64_t x = p.cell_x0; x <= cellOf(p.hi_x); ++x) f(x, y);
+  // Each piece goes into every cell whose 3×3 block its box overlaps: its own cells, dilated by one.
+  struct Keyed {
+    std::uint32_t bucket;
+    Entry entry;
   };
-  for (int k = 0; k < n; ++k) forEachCell(pieces_[k], [&](std::int64_t x, std::int64_t y) { ++start_[bucket(x, y) + 1]; });
+  std::vector<Keyed> keyed;
+  keyed.reserve(count);
+  for (int k = 0; k < n; ++k) {
+    const Piece& p = pieces_[k];
+    for (std::int64_t y = cellOf(p.lo_y) - 1; y <= cellOf(p.hi_y) + 1; ++y)
+      for (std::int64_t x = cellOf(p.lo_x) - 1; x <= cellOf(p.hi_x) + 1; ++x)
+        keyed.push_back({bucket(x, y), Entry{x, y, k}});
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+    if (a.bucket != b.bucket) return a.bucket < b.bucket;
+    if (a.entry.cx != b.entry.cx) return a.entry.cx < b.entry.cx;
+    if (a.entry.cy != b.entry.cy) return a.entry.cy < b.entry.cy;
+    return a.entry.piece < b.entry.piece;
+  });
+  start_.assign(buckets + 1, 0);
+  entries_.resize(keyed.size());
+  for (std::size_t e = 0; e < keyed.size(); ++e) {
+    entries_[e] = keyed[e].entry;
+    ++start_[keyed[e].bucket + 1];
+  }
   for (std::uint64_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
-  entries_.assign(entries, Entry{0, 0, 0});
-  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-  for (int k = 0; k < n; ++k)
-    forEachCell(pieces_[k], [&](std::int64_t x, std::int64_t y) { entries_[fill[bucket(x, y)]++] = Entry{x, y, k}; });
   indexed_.store(true, std::memory_order_release);
 }
 
 template <class F>
-void ObstacleWorld::forEachInRect(double x0, double y0, double x1, double y1, F&& f) const {
-  const std::int64_t cx0 = cellOf(x0), cy0 = cellOf(y0), cx1 = cellOf(x1), cy1 = cellOf(y1);
-  for (std::int64_t y = cy0; y <= cy1; ++y)
-    for (std::int64_t x = cx0; x <= cx1; ++x) {
-      const std::uint32_t b = bucket(x, y);
-      for (std::uint32_t e = start_[b]; e < start_[b + 1]; ++e) {
-        const Entry& en = entries_[e];
-        if (en.cx != x || en.cy != y) continue;  // another cell hashed to this bucket
-        const Piece& p = pieces_[en.piece];
-        // Report a piece once: in the first cell (lowest x, then y) that it shares with the rectangle.
-        if (x != std::max(p.cell_x0, cx0) || y != std::max(p.cell_y0, cy0)) continue;
-        if (p.hi_x < x0 || p.lo_x > x1 || p.hi_y < y0 || p.lo_y > y1) continue;
-        f(en.piece, p);
-      }
+bool ObstacleWorld::forEachCandidate(const Vec2& c, double r, F&& f) const {
+  const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
+  auto cellList = [&](std::int64_t x, std::int64_t y, auto&& g) {
+    const std::uint32_t b = bucket(x, y);
+    for (std::uint32_t e = start_[b]; e < start_[b + 1]; ++e) {
+      const Entry& en = entries_[e];
+      if (en.cx == x && en.cy == y) g(en.piece);
     }
+  };
+  if (r + m <= cell_) {
+    // The square lies inside the 3×3 cells around c's cell: that cell's list holds every candidate.
+    cellList(cellOf(c.x()), cellOf(c.y()), [&](int k) { f(k, pieces_[k]); });
+    return true;
+  }
+  // A larger square: lists of cells three apart tile it; a piece can come from several of them.
+  const double x0 = c.x() - r - m, y0 = c.y() - r - m, x1 = c.x() + r + m, y1 = c.y() + r + m;
+  const std::int64_t cx1 = cellOf(x1), cy1 = cellOf(y1);
+  for (std::int64_t y = cellOf(y0) + 1;; y += 3) {
+    for (std::int64_t x = cellOf(x0) + 1;; x += 3) {
+      cellList(x, y, [&](int k) {
+        const Piece& p = pieces_[k];
+        // Keep it from the first list that has it only: the one whose 3×3 block holds max(lo, x0).
+        const std::int64_t fx = cellOf(std::max(p.lo_x, x0)), fy = cellOf(std::max(p.lo_y, y0));
+        if (fx < x - 1 || fx > x + 1 || fy < y - 1 || fy > y + 1) return;
+        f(k, p);
+      });
+      if (x + 1 >= cx1) break;
+    }
+    if (y + 1 >= cy1) break;
+  }
+  return false;
 }
 
 void ObstacleWorld::gather(const Vec2& c, double r, std::vector<int>& out) const {
@@ -155,11 +175,10 @@ void ObstacleWorld::gather(const Vec2& c, double r, std::vector<int>& out) const
   b2AABB box;
   box.lowerBound = toB2(Vec2(c.x() - r, c.y() - r));
   box.upperBound = toB2(Vec2(c.x() + r, c.y() + r));
-  const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
-  forEachInRect(c.x() - r - m, c.y() - r - m, c.x() + r + m, c.y() + r + m, [&](int k, const Piece& p) {
+  const bool sorted = forEachCandidate(c, r, [&](int k, const Piece& p) {
     if (b2TestOverlap(p.fat, box)) out.push_back(k);
   });
-  sortSmall(out);
+  if (!sorted) std::sort(out.begin(), out.end());
 }
 
 void ObstacleWorld::gatherDisk(const Vec2& c, double r, std::vector<int>& out) const {
@@ -167,11 +186,55 @@ void ObstacleWorld::gatherDisk(const Vec2& c, double r, std::vector<int>& out) c
   if (fixtures_.empty()) return;
   ensureIndex();
   const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
-  forEachInRect(c.x() - r - m, c.y() - r - m, c.x() + r + m, c.y() + r + m, [&](int k, const Piece& p) {
+  const bool sorted = forEachCandidate(c, r, [&](int k, const Piece& p) {
     const double dx = p.cx - c.x(), dy = p.cy - c.y(), reach = p.radius + r + m;
     if (dx * dx + dy * dy <= reach * reach) out.push_back(k);
   });
-  sortSmall(out);
+  if (!sorted) std::sort(out.begin(), out.end());
+}
+
+void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
+  out.origin = c;
+  out.length = length;
+  out.items.clear();
+  if (fixtures_.empty()) return;
+  ensureIndex();
+  const double base = std::abs(c.x()) + std::abs(c.y()) + length;
+  const double m = slack(base);
+  forEachCandidate(c, length, [&](int, const Piece& p) {
+    const double dx = p.cx - c.x(), dy = p.cy - c.y(), reach = p.radius + length + m;
+    if (dx * dx + dy * dy <= reach * reach) out.items.push_back({dx, dy, p.radius + slack(base + p.radius), p.fixture});
+  });
+  // forEachCandidate reports in ascending order for a reach within a cell; else restore it.
+  if (length + m > cell_) {
+    std::vector<int> order;
+    gatherDisk(c, length, order);
+    out.items.clear();
+    for (int k : order) {
+      const Piece& p = pieces_[k];
+      out.items.push_back({p.cx - c.x(), p.cy - c.y(), p.radius + slack(base + p.radius), p.fixture});
+    }
+  }
+}
+
+bool ObstacleWorld::blocked(const Around& a, const Vec2& to, double distance) const {
+  if (a.items.empty()) return false;
+  const double dx = to.x() - a.origin.x(), dy = to.y() - a.origin.y();
+  b2RayCastInput in;
+  in.p1.Set(static_cast<float>(a.origin.x()), static_cast<float>(a.origin.y()));
+  in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+  in.maxFraction = 1.0f;
+  const double len = distance, len2 = dx * dx + dy * dy;
+  for (const Around::Item& n : a.items) {
+    // As mayHit, with the centre relative to the origin already at hand.
+    const double along = n.vx * dx + n.vy * dy;
+    if (along < -n.reach * len || along > len2 + n.reach * len) continue;
+    const double across = n.vx * dy - n.vy * dx;
+    if (!(across * across <= n.reach * n.reach * len2 || len2 == 0.0)) continue;
+    b2RayCastOutput hit;
+    if (n.fixture->RayCast(&hit, in, 0)) return true;
+  }
+  return false;
 }
 
 bool ObstacleWorld::mayHit(int k, const Vec2& from, const Vec2& to) const {

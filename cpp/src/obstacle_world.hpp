@@ -6,6 +6,7 @@
 // that cannot hit. Read-only after finalize(): safe to query from many threads.
 #include <box2d/box2d.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -46,12 +47,32 @@ class ObstacleWorld {
   /// Whether the segment from→to hits any of the given pieces (same answer as rayCast(...) <= 1).
   bool blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const;
 
-  /// The ring of range rays: for every k, the ray from→from + dirs[k]·length is cast exactly as
-  /// rayCast(pieces, from, from + dirs[k]·length) would; hit(k, fraction) is called, in ray order,
-  /// for each ray that hits (fraction ≤ 1). dirs must be unit vectors.
+  /// The pieces around one point, with what the culling tests need: one robot's obstacle sensing.
+  struct Around {
+    struct Item {
+      double vx, vy;  // bounding-circle centre relative to the origin
+      double reach;   // bounding-circle radius plus slack
+      const b2Fixture* fixture;
+    };
+    Vec2 origin{0.0, 0.0};
+    double length = 0.0;       // the longest segment the items may be tested with
+    std::vector<Item> items;   // ascending piece order
+    bool empty() const { return items.empty(); }
+  };
+
+  /// Fills `out` with gatherDisk(c, length) and the relative data of each piece.
+  void around(const Vec2& c, double length, Around& out) const;
+
+  /// blocked(pieces, a.origin, to) for the pieces of `a`; `distance` = ‖to − origin‖ ≤ a.length.
+  bool blocked(const Around& a, const Vec2& to, double distance) const;
+
+  /// The ring of range rays from a.origin, each of length a.length: for every k, the ray
+  /// origin→origin + dirs[k]·length is cast exactly as rayCast(pieces, origin, that end) would;
+  /// hit(k, fraction) is called, in ray order, for each ray that hits (fraction ≤ 1).
+  /// dirs must be unit vectors at angles 2πk/rays (the candidate rays of a piece come from its
+  /// angular extent; the exact culling test then runs on each).
   template <class F>
-  void castRing(const std::vector<int>& pieces, const Vec2& from, const Vec2* dirs, int rays, double length,
-                F&& hit) const;
+  void castRing(const Around& a, const Vec2* dirs, int rays, F&& hit) const;
 
   /// Slack for comparing double geometry with Box2D's float geometry: far larger than float
   /// rounding at the given coordinate magnitude (relative 6e-8), so that every test stays conservative.
@@ -64,14 +85,15 @@ class ObstacleWorld {
     double cx = 0, cy = 0;    // bounding circle centre
     double radius = 0;        // bounding circle radius (exact geometry, no margin)
     double lo_x = 0, lo_y = 0, hi_x = 0, hi_y = 0;  // the fat AABB in double
-    std::int64_t cell_x0 = 0, cell_y0 = 0;          // its lowest grid cell
   };
 
   void ensureIndex() const;
   void buildIndex(double cell) const;
-  /// Calls f(piece) for every piece registered in a cell overlapping [x0,x1]×[y0,y1], each once.
+  /// Calls f(piece, Piece) for every piece whose fat AABB may overlap the square of half-size r
+  /// around c (a superset, each piece once, in ascending order when r + slack ≤ the cell size).
+  /// Returns false when the candidates came unsorted (large r: caller sorts).
   template <class F>
-  void forEachInRect(double x0, double y0, double x1, double y1, F&& f) const;
+  bool forEachCandidate(const Vec2& c, double r, F&& f) const;
   std::int64_t cellOf(double v) const { return static_cast<std::int64_t>(std::floor(v * inv_cell_)); }
   std::uint32_t bucket(std::int64_t x, std::int64_t y) const {
     const std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^
@@ -92,6 +114,9 @@ class ObstacleWorld {
   mutable double cell_ = 4.0, inv_cell_ = 0.25;
   mutable std::uint64_t mask_ = 0;
   mutable std::vector<Piece> pieces_;
+  // Cell (x, y) lists every piece whose fat AABB overlaps the 3×3 cells around it, so that one
+  // lookup answers any query of reach up to a cell. Entries sort by bucket, cell, then piece:
+  // a cell's list is one contiguous, ascending run.
   struct Entry {
     std::int64_t cx, cy;
     int piece;
@@ -101,52 +126,62 @@ class ObstacleWorld {
 };
 
 template <class F>
-void ObstacleWorld::castRing(const std::vector<int>& pieces, const Vec2& from, const Vec2* dirs, int rays,
-                             double length, F&& hit) const {
-  if (pieces.empty()) return;
-  ensureIndex();
-  // Each piece relative to the ray origin, with the reach of its bounding circle plus slack.
-  struct Near {
-    double vx, vy, reach;
-    const b2Fixture* fixture;
-  };
-  constexpr int kStack = 32;
-  Near stack[kStack];
-  std::vector<Near> heap;
-  Near* near = stack;
-  if (pieces.size() > kStack) {
-    heap.resize(pieces.size());
-    near = heap.data();
+void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hit) const {
+  if (a.items.empty()) return;
+  const double length = a.length;
+  const Vec2& from = a.origin;
+  // Per-ray state of the closest-hit search; the pieces come in ascending order (outer loop),
+  // so each ray sees them in the order rayCast would, with the same clipping.
+  constexpr int kStack = 64;
+  double best_stack[kStack];
+  float clip_stack[kStack];
+  std::vector<double> best_heap;
+  std::vector<float> clip_heap;
+  double* best = best_stack;
+  float* clip = clip_stack;
+  if (rays > kStack) {
+    best_heap.resize(rays), clip_heap.resize(rays);
+    best = best_heap.data(), clip = clip_heap.data();
   }
-  const double base = std::abs(from.x()) + std::abs(from.y()) + length;
-  int count = 0;
-  for (int k : pieces) {
-    const Piece& p = pieces_[k];
-    near[count++] = {p.cx - from.x(), p.cy - from.y(), p.radius + slack(base + p.radius), p.fixture};
-  }
+  std::fill(best, best + rays, 2.0);
+  std::fill(clip, clip + rays, 1.0f);
   b2RayCastInput in;
   in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
-  for (int r = 0; r < rays; ++r) {
-    const Vec2 to = from + dirs[r] * length;
+  const double step = 2 * M_PI / rays;
+  auto tryRay = [&](const Around::Item& n, int r) {
     const double dx = dirs[r].x(), dy = dirs[r].y();
+    const double along = n.vx * dx + n.vy * dy;
+    if (along < -n.reach || along > length + n.reach) return;
+    const double across = n.vx * dy - n.vy * dx;
+    if (std::abs(across) > n.reach) return;  // Box2D would report no hit: skipping changes nothing
+    const Vec2 to = from + dirs[r] * length;  // the ray's end, computed as the caller would
     in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
-    in.maxFraction = 1.0f;
-    double best = 2.0;
-    for (int q = 0; q < count; ++q) {
-      const Near& n = near[q];
-      const double along = n.vx * dx + n.vy * dy;
-      if (along < -n.reach || along > length + n.reach) continue;
-      const double across = n.vx * dy - n.vy * dx;
-      if (std::abs(across) > n.reach) continue;  // Box2D would report no hit: skipping changes nothing
-      b2RayCastOutput out;
-      // Pieces in ascending order, the ray clipped at each closer hit: as rayCast does.
-      if (n.fixture->RayCast(&out, in, 0) && out.fraction < best) {
-        best = out.fraction;
-        in.maxFraction = out.fraction;
-      }
+    in.maxFraction = clip[r];
+    b2RayCastOutput out;
+    if (n.fixture->RayCast(&out, in, 0) && out.fraction < best[r]) {
+      best[r] = out.fraction;
+      clip[r] = out.fraction;
     }
-    if (best <= 1.0) hit(r, best);
+  };
+  for (const Around::Item& n : a.items) {
+    const double d2 = n.vx * n.vx + n.vy * n.vy;
+    const double d = std::sqrt(d2);
+    if (d <= 1.001 * n.reach) {  // the origin is at (or inside) the circle: any ray may hit
+      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      continue;
+    }
+    // The rays within the circle's angular extent, widened by one ray either side for rounding.
+    const double centre = std::atan2(n.vy, n.vx), half = std::asin(n.reach / d);
+    const int k0 = static_cast<int>(std::floor((centre - half) / step)) - 1;
+    const int k1 = static_cast<int>(std::ceil((centre + half) / step)) + 1;
+    if (k1 - k0 + 1 >= rays) {
+      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      continue;
+    }
+    for (int k = k0; k <= k1; ++k) tryRay(n, ((k % rays) + rays) % rays);
   }
+  for (int r = 0; r < rays; ++r)
+    if (best[r] <= 1.0) hit(r, best[r]);
 }
 
 }  // namespace swarmnav

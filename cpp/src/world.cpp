@@ -68,6 +68,7 @@ struct OverlapState {
 /// Scratch of one parallel chunk.
 struct Scratch {
   std::vector<int> near, now;
+  ObstacleWorld::Around around;
 };
 
 }  // namespace
@@ -265,7 +266,8 @@ void World::Impl::start() {
       bodies[i]->CreateFixture(&shape, 1.0f);
     }
   }
-  obstacle_world.finalize(cell);
+  // Obstacle cells a little larger than the vision radius: one cell list then answers every query.
+  obstacle_world.finalize(1.05 * cell + 0.5);
   started = true;
   grid.build(pos.data(), N, cell, vel.data(), radius.data());
   monitor();  // the start state counts too (it should be clean: checkStart)
@@ -276,8 +278,8 @@ void World::Impl::senseRobot(int i, Scratch& s) {
   const RobotDef& r = robots[i];
   const Vec2 qi = q(i), pi = p(i);
   const double vision = r.vision_radius;
-  std::vector<int>& near = s.near;
-  obstacle_world.gatherDisk(qi, vision, near);  // every piece a ray or a line of sight could hit
+  ObstacleWorld::Around& near = s.around;
+  obstacle_world.around(qi, vision, near);  // every piece a ray or a line of sight could hit
 
   auto& nb = neighbours[i];
   nb.clear();
@@ -288,8 +290,9 @@ void World::Impl::senseRobot(int i, Scratch& s) {
     const Vec2 d = qj - qi;
     const double dist2 = d.squaredNorm();
     if (dist2 > vision * vision || dist2 == 0.0) return;
-    if (los && obstacle_world.blocked(near, qi, qj)) return;
-    nb.push_back({d, Vec2(o.vx, o.vy) - pi, std::sqrt(dist2)});
+    const double dist = std::sqrt(dist2);
+    if (los && obstacle_world.blocked(near, qj, dist)) return;
+    nb.push_back({d, Vec2(o.vx, o.vy) - pi, dist});
   });
   // Canonical order, so that the sums in the controller never depend on robot indices.
   std::sort(nb.begin(), nb.end(), [](const NeighbourReading& a, const NeighbourReading& b) {
@@ -300,7 +303,7 @@ void World::Impl::senseRobot(int i, Scratch& s) {
   rd.clear();
   if (near.empty()) return;  // nothing within range: every ray would miss
   const auto& dirs = *ray_table_of[i];
-  obstacle_world.castRing(near, qi, dirs.data(), r.rays, vision, [&](int k, double f) {
+  obstacle_world.castRing(near, dirs.data(), r.rays, [&](int k, double f) {
     rd.push_back({dirs[k] * (f * vision), f * vision, k});
   });
 }
