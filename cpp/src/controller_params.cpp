@@ -105,6 +105,8 @@ std::vector<ParamInfo> makeRegistry() {
                      &C::cluster_averaging, {"plain", "weighted"}));
   r.push_back(choice("cluster_distance", "distance a virtual obstacle keeps for F_p: nearest hit or average",
                      &C::cluster_distance, {"nearest", "average"}));
+  r.push_back(choice("cluster_order", "merge order: round the ring (chains along walls) or smallest angle first",
+                     &C::cluster_order, {"sequential", "smallest_first"}));
   r.push_back(number("side_memory_time", "s", "keep the F_perp side this long after obstacles leave view",
                      &C::side_memory_time));
   r.push_back(number("too_close_gap", "m", "event too_close: a neighbour's surface closer than this (own radius assumed for both)",

@@ -28,8 +28,10 @@ Vec2 gyroscopicForce(const Vec2& offset, double distance, const Vec2& velocity, 
   const Vec2 towards = offset / distance;
   const double approach = velocity.dot(towards);
   if (approach <= 0.0) return Vec2::Zero();  // moving away: no force
+  // Turn away from the obstacle (SPEC 4.3); only head-on, where both ways are equal, the side decides.
   Vec2 turn = leftOf(velocity / speed);
-  if (side < 0 || (side == 0 && turn.dot(towards) > 0)) turn = -turn;
+  const double lean = turn.dot(towards);
+  if (lean > 1e-9 || (std::abs(lean) <= 1e-9 && side < 0)) turn = -turn;
   const double clearance = std::max(distance - radius, 0.05);
   const double magnitude = std::min(params.gyro_gain * approach / clearance, 2 * params.u_max);
   return magnitude * turn;

@@ -47,7 +47,7 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
     thread_local std::vector<VirtualObstacle> virtuals;
     if (c.use_clustering) {
       clusterObstacles(p.obstacles, c.cluster_threshold * M_PI / 180.0, c.cluster_averaging, c.cluster_distance,
-                       virtuals);
+                       virtuals, c.cluster_order);
     } else {
       virtuals.clear();  // every hit is its own obstacle
       for (const auto& r : p.obstacles) virtuals.push_back({r.offset, r.offset, r.distance, 1});

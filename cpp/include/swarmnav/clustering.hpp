@@ -19,6 +19,12 @@ enum class ClusterDistance : int {
   Average = 1   ///< the length of the averaged vector
 };
 
+/// The order in which pairs are merged.
+enum class ClusterOrder : int {
+  Sequential = 0,    ///< round the ring from its widest gap, merging each next vector into the running cluster
+  SmallestFirst = 1  ///< always the pair with the smallest angle (stays balanced: a wall ends as several)
+};
+
 /// One virtual obstacle.
 struct VirtualObstacle {
   Vec2 mean{0.0, 0.0};     ///< the averaged distance vector, m
@@ -27,12 +33,13 @@ struct VirtualObstacle {
   int count = 0;           ///< member hits
 };
 
-/// Clusters one robot's readings (given in ray order, i.e. by increasing angle).
-/// Merge order: always the pair with the smallest angle first (it is always a pair of
-/// angular neighbours, so the clusters stay in angular order).
-/// @param threshold merge angle, radians
+/// Clusters one robot's readings (given in ray order, i.e. by increasing angle), merging pairs
+/// of angular neighbours below `threshold` (radians) until no such pair is left. With
+/// Sequential order and Plain averaging the running mean lags behind the newest hit, so the
+/// hits of a whole wall (or of a C seen from inside) chain into one virtual obstacle.
 void clusterObstacles(Span<ObstacleReading> readings, double threshold, ClusterAveraging averaging,
-                      ClusterDistance distance, std::vector<VirtualObstacle>& out);
+                      ClusterDistance distance, std::vector<VirtualObstacle>& out,
+                      ClusterOrder order = ClusterOrder::Sequential);
 
 /// Angle between two vectors in [0, π].
 double angleBetween(const Vec2& a, const Vec2& b);

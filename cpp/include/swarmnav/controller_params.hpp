@@ -40,6 +40,7 @@ struct ControllerParams {
   double cluster_threshold = 25.0;  ///< merge vectors closer than this angle, degrees
   ClusterAveraging cluster_averaging = ClusterAveraging::Plain;
   ClusterDistance cluster_distance = ClusterDistance::Nearest;
+  ClusterOrder cluster_order = ClusterOrder::SmallestFirst;  ///< measured better than Sequential (docs)
   // Memory and events (paper 2.5)
   double side_memory_time = 2.0;        ///< keep the F_⊥ side this long after obstacles leave view, s
   double too_close_gap = 0.4;           ///< event too_close when a neighbour's surface is closer, m

@@ -26,8 +26,8 @@ Vec2 perpendicularForce(const Vec2& offset, double distance, int side, const Vec
                         double vision_radius, const ControllerParams& params);
 
 /// F_g for one obstacle: perpendicular to the robot's own velocity (it does no work), only while the
-/// robot moves towards the obstacle, growing as the clearance shrinks. Turns towards the remembered
-/// side (or away from the obstacle when no side is set).
+/// robot moves towards the obstacle, growing as the clearance shrinks. Turns away from the obstacle;
+/// head-on, towards the remembered side.
 Vec2 gyroscopicForce(const Vec2& offset, double distance, const Vec2& velocity, double radius, int side,
                      const ControllerParams& params);
 
