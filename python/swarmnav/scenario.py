@@ -70,6 +70,8 @@ COORDINATE_LIMIT = 1.0e6
 INT_LIMIT = 2**63 - 1
 #: The engine counts steps in a 32-bit int.
 MAX_STEPS = 2**31 - 1
+#: The engine's thread pool takes at most this many threads.
+MAX_THREADS = 1024
 #: Shapes closer than this (m) touch rather than overlap (absorbs rounding in layouts).
 OVERLAP_TOLERANCE = 1e-9
 #: Bytes per robot per recorded frame: position and velocity, 2 x float64 each.
@@ -319,8 +321,8 @@ class World(_Model):
     dt: Num(gt=0) = 0.03
     duration: Num(gt=0) = 120.0
     seed: Int(ge=0) = 0
-    threads: Optional[Int(ge=1)] = None
-    record_every: Int(ge=1) = 1
+    threads: Optional[Int(ge=1, le=MAX_THREADS)] = None
+    record_every: Int(ge=1, le=MAX_STEPS) = 1
     line_of_sight: Bool = True
     max_record_bytes: Int(gt=0) = 4 * 2**30
 
@@ -792,6 +794,7 @@ def _check_and_place(s: Scenario) -> RobotTable:
     _check_groups(s, src)
     _check_time(s, src)
     specs = s.obstacle_specs()
+    _check_float32_shapes(s, specs, src)
     _check_targets(s, specs, src)
     table = _place_robots(s, specs, src)
     _check_start_overlaps(s, table, specs, src)
@@ -932,6 +935,34 @@ def _check_time(s: Scenario, src: str) -> None:
             f"of world.duration {w.duration:g} s x {robots:,} robots x {BYTES_PER_ROBOT_FRAME} bytes), more than "
             f"world.max_record_bytes = {w.max_record_bytes:,}; {fix}raise world.max_record_bytes",
         )
+
+
+def _check_float32_shapes(s: Scenario, specs: list[dict], src: str) -> None:
+    """Polygons (boxes, polygons, wall segments) must stay valid once rounded to float32.
+
+    Box2D stores vertices as float32: far from the origin their spacing grows to 0.0625 m
+    at 1e6 m, and a small or thin shape out there collapses into a degenerate one, on which
+    Box2D's assertions abort the whole process.
+    """
+    for spec in specs:
+        if spec["kind"] == "circle":
+            continue
+        if spec["kind"] == "polygon":
+            pieces = [np.asarray(spec["points"], dtype=np.float64)]
+        else:
+            pieces = geometry.wall_segment_boxes(spec["points"], spec["thickness"])
+        for piece in pieces:
+            problem = geometry.polygon_problem(np.asarray(piece, dtype=np.float32).astype(np.float64))
+            if problem:
+                i = spec["index"]
+                far = float(np.abs(piece).max())
+                raise ScenarioError(
+                    src,
+                    ("obstacles", i, s.obstacles[i].kind),
+                    f"too small or thin for its distance from the origin: the engine stores shapes in "
+                    f"float32, whose coordinates are {float(np.spacing(np.float32(far))):g} m apart at {far:.3g} m, "
+                    f"and rounded so the shape is degenerate ({problem}); enlarge it or move it closer to the origin",
+                )
 
 
 def _check_targets(s: Scenario, specs: list[dict], src: str) -> None:
