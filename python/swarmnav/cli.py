@@ -18,6 +18,17 @@ class UsageError(Exception):
     """Bad command-line input: reported in one line with exit code 2."""
 
 
+def _thread_count(text: str) -> int:
+    """``--threads``: 0 (all cores) to 1024, the engine's range; anything else is a usage error."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 0 <= n <= 1024:
+        raise argparse.ArgumentTypeError(f"must be 0 (all cores) to 1024, got {n}")
+    return n
+
+
 def _add_set(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
                    help="override a scenario value, e.g. --set world.seed=4 (repeatable)")
@@ -127,7 +138,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run a scenario; write metrics.json, trajectory.npz, trajectories.png")
     p.add_argument("scenario")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--threads", type=int, default=None, help="engine threads (default: world.threads or all cores)")
+    p.add_argument("--threads", type=_thread_count, default=None,
+                   help="engine threads, 0 = all cores (default: world.threads or all cores)")
     p.add_argument("--introspection", action="store_true", help="record events, weights and force terms")
     p.add_argument("--no-plot", action="store_true", help="skip the trajectories picture")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
@@ -138,7 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenarios", nargs="*", help="scenario files (default: every file in --scenario-dir)")
     p.add_argument("--out", default="runs", help="output folder (default: runs)")
     p.add_argument("--scenario-dir", default="scenarios")
-    p.add_argument("--threads", type=int, default=None)
+    p.add_argument("--threads", type=_thread_count, default=None)
     p.add_argument("--introspection", action="store_true")
     _add_set(p)
     p.set_defaults(func=cmd_demo)
@@ -168,7 +180,6 @@ def _extra_commands():
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    from .atomic import OutputError
     from .scenario import ScenarioError
 
     args = build_parser().parse_args(argv)
@@ -180,7 +191,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         print("swarmnav: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except (OutputError, FileNotFoundError) as exc:
+    except OSError as exc:  # OutputError (full disk, ...), a missing file, --out naming a file, ...
         print(f"swarmnav: error: {exc}", file=sys.stderr)
         return EXIT_FAILED
     except RuntimeError as exc:  # the engine's NaN guard and friends
