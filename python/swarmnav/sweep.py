@@ -608,7 +608,9 @@ def _run_local(tasks: Sequence[dict], workers: int, emit, stop: _Stop, fn=run_ta
     """A process pool of ``workers``; a run that kills its worker is found and recorded as an error."""
     queue = collections.deque(tasks)
     isolate: collections.deque = collections.deque()  # in flight when a worker died: rerun alone
-    window = 2 * workers
+    # Enough submitted that the pool's own thread refills its workers without waiting for this
+    # thread (which journals each row); the ones not yet started are cancelled on Ctrl-C.
+    window = 8 * workers
     while (queue or isolate) and not stop.requested:
         if isolate:
             task = isolate.popleft()
@@ -1034,6 +1036,8 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
     counts = collections.Counter(r.get("status") for k, r in finished.items() if k in by_key)
     journal = Journal(journal_path).open()
     engine_time = [0.0]
+    # The tables need pandas and pyarrow at the end: import them while the runs go.
+    importer = threading.Thread(target=_import_table_modules, name="swarmnav-sweep-imports", daemon=True)
     pool_size = None if client is not None else (workers if workers is not None else default_workers())
 
     def emit(task: dict, result: dict) -> None:
@@ -1045,6 +1049,8 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
         finished[run_.key] = row
         counts[row["status"]] += 1
         engine_time[0] += row.get("wall_time") or 0.0
+        if not importer.is_alive() and not importer.ident:  # once the workers are busy, not before
+            importer.start()
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s]), refresh=False)
@@ -1079,6 +1085,12 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
         exc.outcome = outcome
         raise exc
     return outcome
+
+
+def _import_table_modules() -> None:
+    with contextlib.suppress(Exception):
+        import pandas  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
 
 
 def _row_from_journal(row: dict, run_: Run) -> dict:
