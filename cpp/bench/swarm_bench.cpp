@@ -22,6 +22,7 @@
 #include <time.h>
 
 #include "swarmnav/paper_controller.hpp"
+#include "swarmnav/target_controller.hpp"
 #include "swarmnav/world.hpp"
 
 namespace {
@@ -50,17 +51,20 @@ struct Options {
   bool bodies = true;
   bool json = false;
   bool hash = false;
+  bool introspection = false;
+  bool target_only = false;  // --controller target: the target-only baseline (collides freely)
 };
 
 const char* kUsage =
     "usage: swarm_bench [--robots N] [--steps S] [--threads T] [--rays R] [--spacing M]\n"
     "                   [--obstacle-density D] [--seed K] [--warmup W] [--ahead A]\n"
-    "                   [--record K] [--float32] [--no-bodies] [--hash] [--json]\n"
+    "                   [--record K] [--float32] [--no-bodies] [--hash] [--json] [--introspection]\n"
+    "                   [--controller paper|target]\n"
     "  --robots N            robots on a jittered square grid (default 10000, >= 1)\n"
     "  --steps S             timed steps (default 100, >= 1)\n"
     "  --threads T           worker threads, 0 = all cores (default 1)\n"
     "  --rays R              range rays per robot (default 32, 3..4096)\n"
-    "  --spacing M           grid spacing, m (default 2.5, >= 1)\n"
+    "  --spacing M           grid spacing, m (default 2.5, >= 1.4)\n"
     "  --obstacle-density D  2x2 m boxes per 100 m^2 (default 1, 0..20)\n"
     "  --seed K              seed of the jitter and the boxes (default 1)\n"
     "  --warmup W            untimed steps before the timed ones (default 5)\n"
@@ -69,6 +73,9 @@ const char* kUsage =
     "  --float32             record positions as float32 (with --record)\n"
     "  --no-bodies           no Box2D kinematic mirror of the robots (WorldDef::robot_bodies = false)\n"
     "  --hash                print a hash of the final state and of the recorded trajectory\n"
+    "  --introspection       record events, weights, terms and forces too (with --record)\n"
+    "  --controller C        paper (default: PaperController, default parameters) or target\n"
+    "                        (TargetController: ignores everyone, for collision-heavy checks)\n"
     "  --json                print one JSON object instead of text\n";
 
 [[noreturn]] void usageError(const std::string& why) {
@@ -112,7 +119,7 @@ Options parse(int argc, char** argv) {
     else if (flag == "--warmup") o.warmup = parseInt(flag, value(), 0, 100000000);
     else if (flag == "--threads") o.threads = static_cast<int>(parseInt(flag, value(), 0, 1024));
     else if (flag == "--rays") o.rays = static_cast<int>(parseInt(flag, value(), 3, 4096));
-    else if (flag == "--spacing") o.spacing = parseReal(flag, value(), 1.0, 1000.0);
+    else if (flag == "--spacing") o.spacing = parseReal(flag, value(), 1.4, 1000.0);  // jittered neighbours never overlap
     else if (flag == "--obstacle-density") o.density = parseReal(flag, value(), 0.0, 20.0);
     else if (flag == "--ahead") o.ahead = parseReal(flag, value(), 0.0, 1e5);
     else if (flag == "--seed") o.seed = static_cast<std::uint64_t>(parseInt(flag, value(), 0, 0x7fffffffffffffffL));
@@ -120,6 +127,13 @@ Options parse(int argc, char** argv) {
     else if (flag == "--float32") o.float32 = true;
     else if (flag == "--no-bodies") o.bodies = false;
     else if (flag == "--hash") o.hash = true;
+    else if (flag == "--introspection") o.introspection = true;
+    else if (flag == "--controller") {
+      const std::string c = value();
+      if (c == "paper") o.target_only = false;
+      else if (c == "target") o.target_only = true;
+      else usageError("--controller: expected 'paper' or 'target', got '" + c + "'");
+    }
     else if (flag == "--json") o.json = true;
     else usageError("unknown flag '" + flag + "'");
   }
@@ -230,6 +244,7 @@ int main(int argc, char** argv) {
     def.threads = o.threads;
     def.record_every = o.record;
     def.robot_bodies = o.bodies;
+    def.introspection = o.introspection;
 #ifdef SWARM_BENCH_HAS_FLOAT32
     def.record_float32 = o.float32;
 #endif
@@ -247,7 +262,8 @@ int main(int argc, char** argv) {
       world.addRobot(r);
     }
     world.checkStart();
-    world.setController(std::make_shared<PaperController>());
+    if (o.target_only) world.setController(std::make_shared<TargetController>());
+    else world.setController(std::make_shared<PaperController>());
 
     using Clock = std::chrono::steady_clock;
     const auto w0 = Clock::now();
@@ -289,6 +305,11 @@ int main(int argc, char** argv) {
       const auto& f32 = world.framePositionsF32();
       traj_hash = fnv(traj_hash, f32.data(), f32.size() * sizeof(float));
 #endif
+      traj_hash = fnv(traj_hash, world.frameEvents().data(), world.frameEvents().size());
+      for (const auto* v : {&world.frameWeights(), &world.frameTerms(), &world.frameForces()})
+        traj_hash = fnv(traj_hash, v->data(), v->size() * sizeof(float));
+      traj_hash = fnv(traj_hash, world.frameTimes().data(), world.frameTimes().size() * sizeof(double));
+      traj_hash = fnv(traj_hash, world.frameVelocities().data(), world.frameVelocities().size() * sizeof(double));
       // Everything else the run decided: outcome, arrivals, collision log, robot memories.
       const Outcome& oc = world.outcome();
       for (double v : {oc.min_clearance_robot_robot, oc.min_clearance_robot_obstacle}) state_hash = fnv(state_hash, &v, 8);

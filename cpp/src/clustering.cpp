@@ -11,8 +11,11 @@ namespace {
 VirtualObstacle merge(const VirtualObstacle& a, const VirtualObstacle& b, ClusterAveraging averaging) {
   VirtualObstacle m;
   m.count = a.count + b.count;
-  m.mean = averaging == ClusterAveraging::Plain ? Vec2((a.mean + b.mean) / 2)
-                                                : Vec2((a.mean * a.count + b.mean * b.count) / m.count);
+  // Average directions and lengths apart: a far hit must not pull the direction towards itself.
+  const double la = a.mean.norm(), lb = b.mean.norm();
+  const double wa = averaging == ClusterAveraging::Plain ? 0.5 : double(a.count) / m.count;
+  const Vec2 dir = wa * a.mean / la + (1 - wa) * b.mean / lb;
+  m.mean = dir.normalized() * (wa * la + (1 - wa) * lb);
   m.nearest = a.nearest.squaredNorm() <= b.nearest.squaredNorm() ? a.nearest : b.nearest;
   return m;
 }

@@ -77,6 +77,8 @@ void checkConvex(const ObstacleDef& d) {
 
 }  // namespace
 
+std::vector<ObstaclePiece> buildPieces(const ObstacleDef& d, int index);
+
 void validateObstacle(const ObstacleDef& d) {
   switch (d.kind) {
     case ObstacleKind::Circle:
@@ -102,7 +104,35 @@ void validateObstacle(const ObstacleDef& d) {
   fail(d, "unknown obstacle kind");
 }
 
+namespace {
+
+/// Box2D stores float32: far from the origin a small polygon can collapse when rounded, and
+/// Debian's Box2D then aborts. Check each piece as Box2D will see it.
+void checkAsFloat(const ObstacleDef& d, const ObstaclePiece& piece) {
+  if (piece.is_circle) return;
+  ObstacleDef rounded = d;
+  rounded.kind = ObstacleKind::Polygon;
+  rounded.points.clear();
+  for (const Vec2& p : piece.points)
+    rounded.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  try {
+    checkPoints(rounded, true);
+    checkConvex(rounded);
+  } catch (const std::invalid_argument& e) {
+    fail(d, std::string("too small for its distance from the origin (Box2D stores float32): ") +
+                (std::string(e.what()).substr(who(d).size() + 2)));
+  }
+}
+
+}  // namespace
+
 std::vector<ObstaclePiece> toPieces(const ObstacleDef& d, int index) {
+  std::vector<ObstaclePiece> pieces = buildPieces(d, index);
+  for (const auto& piece : pieces) checkAsFloat(d, piece);
+  return pieces;
+}
+
+std::vector<ObstaclePiece> buildPieces(const ObstacleDef& d, int index) {
   std::vector<ObstaclePiece> pieces;
   if (d.kind == ObstacleKind::Circle) {
     ObstaclePiece p;

@@ -100,7 +100,16 @@ struct World::Impl {
   double cell = 1.0;
   bool sensed = false;  // the sense buffers hold what the last step sensed (else: on demand)
 
-  // Monitoring.
+  // Monitoring. The monitor of a step runs fused into the next step's loop (it reads the same
+  // snapshot that step senses), or on its own when step() returns.
+  struct BlockSummary {
+    double rr = 1e300, ro = 1e300;  // smallest clearances in the block
+    int arrived = 0;                // robots of the block arrived so far
+    bool events = false;            // some robot of the block has collision onsets
+    bool monitored = false;
+  };
+  std::vector<BlockSummary> blocks;
+  bool monitor_pending = false;
   std::vector<OverlapState> overlaps;
   std::vector<std::vector<CollisionEvent>> new_collisions;  // per robot, this step
   std::vector<double> clear_rr, clear_ro;                   // per robot, this step
@@ -129,11 +138,17 @@ struct World::Impl {
   void senseRobot(int i, Scratch& s);
   void decideRobot(int i);
   void integrateRobot(int i);
-  void senseDecideIntegrate(PhaseTimes& t);
-  void commit();
   void monitorRobot(int i, Scratch& s);
-  void monitor();
-  void record();
+  void monitorBlock(std::int64_t block, Scratch& s);
+  /// The step's parallel loop, block by block: monitor the state (when a monitor is pending),
+  /// then sense, decide and integrate. Throws only after the monitor is complete.
+  /// tail: seconds of the serial monitor reduction and recording at its end.
+  void fusedLoop(bool monitor_first, PhaseTimes& thread_share, double& tail);
+  void commit(PhaseTimes& thread_share);
+  void monitorAll();      // the pending monitor on its own
+  void reduceMonitor();   // serial, in robot order
+  void record();               // the frame of the current state, when due
+  void recordIntrospection();  // the decisions behind it (right after they were made)
   Perception perception(int i, const double* P, const double* V) const;
 };
 
@@ -236,6 +251,7 @@ void World::Impl::start() {
   clear_ro.assign(N, 1e300);
   arrival.assign(N, -1);
   pos_back.assign(pos.size(), 0.0);
+  blocks.assign(static_cast<std::size_t>((N + kBlock - 1) / kBlock), BlockSummary{});
   vel_back.assign(vel.size(), 0.0);
   ray_table_of.resize(N);
   for (int i = 0; i < N; ++i) {
@@ -270,7 +286,7 @@ void World::Impl::start() {
   obstacle_world.finalize(1.05 * cell + 0.5);
   started = true;
   grid.build(pos.data(), N, cell, vel.data(), radius.data());
-  monitor();  // the start state counts too (it should be clean: checkStart)
+  monitorAll();  // the start state counts too (it should be clean: checkStart)
   record();
 }
 
@@ -339,35 +355,56 @@ void World::Impl::integrateRobot(int i) {
   pos_back[2 * i + 1] = pos[2 * i + 1] + v.y() * dt;
 }
 
-void World::Impl::senseDecideIntegrate(PhaseTimes& t) {
-  std::atomic<std::int64_t> sense_ns{0}, decide_ns{0}, commit_ns{0};
+void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail) {
+  std::atomic<std::int64_t> monitor_ns{0}, sense_ns{0}, decide_ns{0}, commit_ns{0};
   std::atomic<int> first_bad{INT_MAX};
-  pool.parallelFor(n(), [&](std::int64_t b, std::int64_t e) {
+  const std::int64_t nblocks = static_cast<std::int64_t>(blocks.size());
+  if (monitor_first)
+    for (auto& blk : blocks) blk.monitored = false;
+  std::exception_ptr failure;
+  try {
+    pool.parallelFor(
+        nblocks,
+        [&](std::int64_t b, std::int64_t e) {
+          Scratch s;
+          std::int64_t ns[4] = {0, 0, 0, 0};
+          int bad = INT_MAX;
+          for (std::int64_t blk = b; blk < e; ++blk) {
+            const std::int64_t lo = blk * kBlock, hi = std::min<std::int64_t>(n(), lo + kBlock);
+            const auto t0 = Clock::now();
+            if (monitor_first) monitorBlock(blk, s);
+            const auto t1 = Clock::now();
+            for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
+            const auto t2 = Clock::now();
+            for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
+            const auto t3 = Clock::now();
+            for (std::int64_t i = lo; i < hi; ++i) {
+              if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i));
+              else bad = std::min(bad, static_cast<int>(i));
+            }
+            const auto t4 = Clock::now();
+            ns[0] += nanos(t0, t1), ns[1] += nanos(t1, t2), ns[2] += nanos(t2, t3), ns[3] += nanos(t3, t4);
+          }
+          monitor_ns += ns[0], sense_ns += ns[1], decide_ns += ns[2], commit_ns += ns[3];
+          for (int cur = first_bad.load(); bad < cur && !first_bad.compare_exchange_weak(cur, bad);) {
+          }
+        },
+        1);
+  } catch (...) {
+    failure = std::current_exception();  // a controller threw: finish the monitor first
+  }
+  tail = 0.0;
+  if (monitor_first) {
+    const auto t0 = Clock::now();
     Scratch s;
-    std::int64_t ns_sense = 0, ns_decide = 0, ns_commit = 0;
-    int bad = INT_MAX;
-    for (std::int64_t lo = b; lo < e; lo += kBlock) {
-      const std::int64_t hi = std::min(e, lo + kBlock);
-      const auto t0 = Clock::now();
-      for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
-      const auto t1 = Clock::now();
-      for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
-      const auto t2 = Clock::now();
-      for (std::int64_t i = lo; i < hi; ++i) {
-        if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i));
-        else bad = std::min(bad, static_cast<int>(i));
-      }
-      const auto t3 = Clock::now();
-      ns_sense += nanos(t0, t1);
-      ns_decide += nanos(t1, t2);
-      ns_commit += nanos(t2, t3);
-    }
-    sense_ns += ns_sense;
-    decide_ns += ns_decide;
-    commit_ns += ns_commit;
-    for (int cur = first_bad.load(); bad < cur && !first_bad.compare_exchange_weak(cur, bad);) {
-    }
-  });
+    for (std::int64_t blk = 0; blk < nblocks; ++blk)
+      if (!blocks[blk].monitored) monitorBlock(blk, s);
+    reduceMonitor();
+    record();  // the frame of the state this loop sensed
+    monitor_pending = false;
+    tail = seconds(t0, Clock::now());
+  }
+  if (failure) std::rethrow_exception(failure);
   const int i = first_bad.load();
   if (i != INT_MAX) {
     const Decision& d = decisions[i];
@@ -380,32 +417,47 @@ void World::Impl::senseDecideIntegrate(PhaseTimes& t) {
     throw std::runtime_error("robot " + std::to_string(i) + " at step " + std::to_string(step + 1) +
                              ": the force is not finite (" + culprit + ") at position " + str(q(i)));
   }
-  const double total = static_cast<double>(sense_ns + decide_ns + commit_ns);
-  t.sense = total > 0 ? sense_ns / total : 1.0;
-  t.decide = total > 0 ? decide_ns / total : 0.0;
-  t.commit = total > 0 ? commit_ns / total : 0.0;
+  const double total = static_cast<double>(monitor_ns + sense_ns + decide_ns + commit_ns);
+  share.monitor = total > 0 ? monitor_ns / total : 0.0;
+  share.sense = total > 0 ? sense_ns / total : 1.0;
+  share.decide = total > 0 ? decide_ns / total : 0.0;
+  share.commit = total > 0 ? commit_ns / total : 0.0;
 }
 
-void World::Impl::commit() {
+void World::Impl::commit(PhaseTimes& share) {
   // The integrated state becomes the state; the old one stays behind as what this step sensed.
   pos.swap(pos_back);
   vel.swap(vel_back);
   sensed = true;
-  if (!robot_worlds.empty()) {
-    const float dt = static_cast<float>(def.dt);
-    pool.parallelFor(
-        static_cast<std::int64_t>(robot_worlds.size()),
-        [&](std::int64_t b, std::int64_t e) {
-          for (std::int64_t w = b; w < e; ++w) {
-            const int lo = static_cast<int>(w) * kMirrorShard, hi = std::min(n(), lo + kMirrorShard);
-            for (int i = lo; i < hi; ++i)
-              bodies[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
-            robot_worlds[w]->Step(dt, 1, 1);
-          }
-        },
-        1);
-  }
   ++step;
+  // The Box2D mirror (one task per shard) and the neighbour grid of the new state (one task)
+  // are independent: they run side by side.
+  const std::int64_t shards = static_cast<std::int64_t>(robot_worlds.size());
+  std::atomic<std::int64_t> mirror_ns{0}, grid_ns{0};
+  const float dt = static_cast<float>(def.dt);
+  pool.parallelFor(
+      shards + 1,
+      [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t task = b; task < e; ++task) {
+          const auto t0 = Clock::now();
+          if (task == 0) {
+            grid.build(pos.data(), n(), cell, vel.data(), radius.data());
+            grid_ns += nanos(t0, Clock::now());
+            continue;
+          }
+          const std::int64_t w = task - 1;
+          const int lo = static_cast<int>(w) * kMirrorShard, hi = std::min(n(), lo + kMirrorShard);
+          for (int i = lo; i < hi; ++i)
+            bodies[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
+          robot_worlds[w]->Step(dt, 1, 1);
+          mirror_ns += nanos(t0, Clock::now());
+        }
+      },
+      1);
+  const double total = static_cast<double>(mirror_ns + grid_ns);
+  share.commit = total > 0 ? mirror_ns / total : 0.0;
+  share.monitor = total > 0 ? grid_ns / total : 1.0;
+  monitor_pending = true;
 }
 
 void World::Impl::monitorRobot(int i, Scratch& s) {
@@ -449,21 +501,49 @@ void World::Impl::monitorRobot(int i, Scratch& s) {
   if (arrival[i] < 0 && (qi - r.target).norm() <= r.goal_radius) arrival[i] = step;
 }
 
-void World::Impl::monitor() {
-  pool.parallelFor(n(), [&](std::int64_t b, std::int64_t e) {
-    Scratch s;
-    for (std::int64_t i = b; i < e; ++i) monitorRobot(static_cast<int>(i), s);
-  });
+void World::Impl::monitorBlock(std::int64_t block, Scratch& s) {
+  BlockSummary& blk = blocks[block];
+  blk = BlockSummary{};
+  const int lo = static_cast<int>(block * kBlock), hi = std::min(n(), lo + static_cast<int>(kBlock));
+  for (int i = lo; i < hi; ++i) {
+    monitorRobot(i, s);
+    blk.rr = std::min(blk.rr, clear_rr[i]);
+    blk.ro = std::min(blk.ro, clear_ro[i]);
+    blk.arrived += arrival[i] >= 0;
+    blk.events = blk.events || !new_collisions[i].empty();
+  }
+  blk.monitored = true;
+}
+
+void World::Impl::monitorAll() {
+  pool.parallelFor(
+      static_cast<std::int64_t>(blocks.size()),
+      [&](std::int64_t b, std::int64_t e) {
+        Scratch s;
+        for (std::int64_t blk = b; blk < e; ++blk) monitorBlock(blk, s);
+      },
+      1);
+  reduceMonitor();
+  monitor_pending = false;
+}
+
+void World::Impl::reduceMonitor() {
   // Serial reduction in robot order: the log and the counters never depend on threads.
+  // (The minima and the count are exact whatever the grouping.)
   int arrived = 0;
-  for (int i = 0; i < n(); ++i) {
-    for (const auto& ev : new_collisions[i]) {
-      collisions.push_back(ev);
-      ++(ev.with_obstacle ? outcome.robot_obstacle_collisions : outcome.robot_robot_collisions);
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    const BlockSummary& blk = blocks[b];
+    if (blk.events) {
+      const int lo = static_cast<int>(b * kBlock), hi = std::min(n(), lo + static_cast<int>(kBlock));
+      for (int i = lo; i < hi; ++i)
+        for (const auto& ev : new_collisions[i]) {
+          collisions.push_back(ev);
+          ++(ev.with_obstacle ? outcome.robot_obstacle_collisions : outcome.robot_robot_collisions);
+        }
     }
-    outcome.min_clearance_robot_robot = std::min(outcome.min_clearance_robot_robot, clear_rr[i]);
-    outcome.min_clearance_robot_obstacle = std::min(outcome.min_clearance_robot_obstacle, clear_ro[i]);
-    arrived += arrival[i] >= 0;
+    outcome.min_clearance_robot_robot = std::min(outcome.min_clearance_robot_robot, blk.rr);
+    outcome.min_clearance_robot_obstacle = std::min(outcome.min_clearance_robot_obstacle, blk.ro);
+    arrived += blk.arrived;
   }
   outcome.arrived = arrived;
   outcome.steps = step;
@@ -471,7 +551,6 @@ void World::Impl::monitor() {
 
 void World::Impl::record() {
   if (def.record_every <= 0 || step % def.record_every != 0) return;
-  const int N = n();
   if (def.record_float32) {
     frame_pos32.insert(frame_pos32.end(), pos.begin(), pos.end());
     if (def.record_velocities) frame_vel32.insert(frame_vel32.end(), vel.begin(), vel.end());
@@ -480,44 +559,62 @@ void World::Impl::record() {
     if (def.record_velocities) frame_vel.insert(frame_vel.end(), vel.begin(), vel.end());
   }
   frame_time.push_back(step * def.dt);
-  if (def.introspection) {
-    const bool fresh = step > 0;  // frame 0 has no decision behind it
-    for (int i = 0; i < N; ++i) {
-      const Decision d = fresh ? decisions[i] : Decision{};
-      frame_event.push_back(static_cast<std::uint8_t>(d.event));
-      for (int t = 0; t < kTermCount; ++t) frame_weights.push_back(static_cast<float>(d.weights[t]));
-      for (int t = 0; t < kTermCount; ++t) {
-        frame_terms.push_back(static_cast<float>(d.terms[t].x()));
-        frame_terms.push_back(static_cast<float>(d.terms[t].y()));
-      }
-      frame_forces.push_back(static_cast<float>(d.force.x()));
-      frame_forces.push_back(static_cast<float>(d.force.y()));
-    }
-  }
+  if (step == 0) recordIntrospection();  // frame 0 has no decision behind it
   ++frames;
+}
+
+void World::Impl::recordIntrospection() {
+  if (!def.introspection || def.record_every <= 0 || step % def.record_every != 0) return;
+  const int N = n();
+  const bool fresh = step > 0;  // frame 0 has no decision behind it
+  for (int i = 0; i < N; ++i) {
+    const Decision d = fresh ? decisions[i] : Decision{};
+    frame_event.push_back(static_cast<std::uint8_t>(d.event));
+    for (int t = 0; t < kTermCount; ++t) frame_weights.push_back(static_cast<float>(d.weights[t]));
+    for (int t = 0; t < kTermCount; ++t) {
+      frame_terms.push_back(static_cast<float>(d.terms[t].x()));
+      frame_terms.push_back(static_cast<float>(d.terms[t].y()));
+    }
+    frame_forces.push_back(static_cast<float>(d.force.x()));
+    frame_forces.push_back(static_cast<float>(d.force.y()));
+  }
 }
 
 std::int64_t World::step(std::int64_t count, const std::function<bool()>& keep_going) {
   Impl& m = *impl_;
   if (!m.started) m.start();
   std::int64_t done = 0;
+  auto account = [&](double wall, const PhaseTimes& share) {
+    m.times.monitor += wall * share.monitor;
+    m.times.sense += wall * share.sense;
+    m.times.decide += wall * share.decide;
+    m.times.commit += wall * share.commit;
+  };
   for (; done < count; ++done) {
     if (keep_going && !keep_going()) break;
     const auto t0 = Clock::now();
-    PhaseTimes share;
-    m.senseDecideIntegrate(share);
+    PhaseTimes loop_share, commit_share;
+    double tail = 0.0;
+    try {
+      m.fusedLoop(m.monitor_pending, loop_share, tail);
+    } catch (...) {
+      m.times.monitor += seconds(t0, Clock::now());
+      throw;
+    }
     const auto t1 = Clock::now();
-    m.commit();
+    m.commit(commit_share);
+    m.recordIntrospection();  // the decisions behind the frame of the new state, before the next overwrite
     const auto t2 = Clock::now();
-    m.grid.build(m.pos.data(), m.n(), m.cell, m.vel.data(), m.radius.data());
-    m.monitor();
+    // The fused loop's wall time, less the serial monitor reduction and recording at its end.
+    account(seconds(t0, t1) - tail, loop_share);
+    m.times.monitor += tail;
+    account(seconds(t1, t2), commit_share);
+  }
+  if (m.monitor_pending) {  // the last step's monitor and frame: outcome is complete on return
+    const auto t0 = Clock::now();
+    m.monitorAll();
     m.record();
-    const auto t3 = Clock::now();
-    const double fused = seconds(t0, t1);
-    m.times.sense += fused * share.sense;
-    m.times.decide += fused * share.decide;
-    m.times.commit += fused * share.commit + seconds(t1, t2);
-    m.times.monitor += seconds(t2, t3);
+    m.times.monitor += seconds(t0, Clock::now());
   }
   return done;
 }

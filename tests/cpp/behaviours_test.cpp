@@ -220,12 +220,8 @@ TEST(ObstacleForce, GyroscopicTurnsAwayAndGrowsAsTheDistanceShrinks) {
   EXPECT_GT(gyroscopicForce(Vec2(1, -1), std::sqrt(2.0), v, 0.25, 0, c).y(), 0.0);
 }
 
-// SPEC 4.3: F_g turns the robot away from the obstacle. With a remembered side the implementation
-// turns towards that side even when the obstacle is there (obstacle_behaviour.cpp gyroscopicForce:
-// "if (side < 0 || ...) turn = -turn"), steering the robot into an obstacle on that side.
+// SPEC 4.3: F_g turns the robot away from the obstacle, whatever side is remembered.
 TEST(ObstacleForce, GyroscopicTurnsAwayWhateverTheRememberedSide) {
-  GTEST_SKIP() << "BUG: gyroscopicForce turns towards the remembered side (obstacle_behaviour.cpp), so with "
-                  "side +1 an obstacle ahead-left is steered into; SPEC 4.3 says F_g turns away from the obstacle";
   const ControllerParams c;
   const Vec2 v(1, 0);
   for (int side : {-1, 0, 1}) {

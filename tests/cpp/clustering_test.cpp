@@ -22,7 +22,7 @@ std::vector<VirtualObstacle> cluster(const std::vector<ObstacleReading>& r, doub
                                      ClusterAveraging avg = ClusterAveraging::Plain,
                                      ClusterDistance dist = ClusterDistance::Nearest) {
   std::vector<VirtualObstacle> out;
-  clusterObstacles({r.data(), r.size()}, threshold_deg * kDeg, avg, dist, out);
+  clusterObstacles({r.data(), r.size()}, threshold_deg * kDeg, avg, dist, out, ClusterOrder::Sequential);
   return out;
 }
 
@@ -87,13 +87,14 @@ TEST(Clustering, TwoHitsFiveDegreesApartMerge) {
   const auto out = cluster({a, b}, 25);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].count, 2);
-  EXPECT_NEAR((out[0].mean - (a.offset + b.offset) / 2).norm(), 0.0, 1e-12);
+  // Directions and lengths averaged apart: the bisector (2.5°) at the mean length 2.25 m.
+  EXPECT_NEAR((out[0].mean - 2.25 * Vec2(std::cos(2.5 * kDeg), std::sin(2.5 * kDeg))).norm(), 0.0, 1e-12);
   EXPECT_NEAR((out[0].nearest - a.offset).norm(), 0.0, 1e-12);
   EXPECT_NEAR(out[0].distance, 2.0, 1e-12);
   // Average mode keeps |mean| instead.
   const auto avg = cluster({a, b}, 25, ClusterAveraging::Plain, ClusterDistance::Average);
   ASSERT_EQ(avg.size(), 1u);
-  EXPECT_NEAR(avg[0].distance, ((a.offset + b.offset) / 2).norm(), 1e-12);
+  EXPECT_NEAR(avg[0].distance, 2.25, 1e-12);
 }
 
 TEST(Clustering, TwoHitsNinetyDegreesApartStayTwo) {
@@ -113,9 +114,9 @@ TEST(Clustering, MergesAcrossTheRingWrap) {
   ASSERT_EQ(out.size(), 2u);
   int merged = out[0].count == 2 ? 0 : 1;
   EXPECT_EQ(out[merged].count, 2);
-  // Equal lengths: the plain average lies on the bisector, at 0°.
+  // Equal lengths: the plain average lies on the bisector, at 0°, 2 m long.
   EXPECT_NEAR(out[merged].mean.y(), 0.0, 1e-12);
-  EXPECT_NEAR(out[merged].mean.x(), 2.0 * std::cos(5 * kDeg), 1e-12);
+  EXPECT_NEAR(out[merged].mean.x(), 2.0, 1e-12);
 }
 
 // Smallest angle first: hits at 0°, 10°, 21° (equal lengths), threshold 12°. The 10° pair merges
@@ -126,15 +127,15 @@ TEST(Clustering, MergesTheSmallestAngleFirst) {
   const auto out = cluster({a, b, c}, 12);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[0].count, 2);
-  EXPECT_NEAR((out[0].mean - (a.offset + b.offset) / 2).norm(), 0.0, 1e-12);
+  // Directions and lengths averaged apart: 2 m at the bisector, 5°.
+  EXPECT_NEAR((out[0].mean - 2.0 * Vec2(std::cos(5 * kDeg), std::sin(5 * kDeg))).norm(), 0.0, 1e-12);
   EXPECT_EQ(out[1].count, 1);
   EXPECT_NEAR((out[1].mean - c.offset).norm(), 0.0, 1e-12);
 }
 
 // Invariants of clustering a straight wall 1 m ahead, whatever the merge order: every hit is in
-// exactly one cluster; with plain averaging every mean is still on the wall line x = 1 (the
-// average of points on a line is on the line); with weighted averaging Σ count·mean = Σ hits;
-// neighbouring clusters end at least the threshold apart; the cluster holding ray 0 keeps the
+// exactly one cluster; every mean points into the wall and is between the nearest and farthest
+// hit long; neighbouring clusters end at least the threshold apart; the cluster holding ray 0 keeps the
 // perpendicular foot (1, 0) as its nearest hit; every nearest hit is one of the input hits.
 TEST(Clustering, StraightWallInvariants) {
   const auto hits = wallHits();
@@ -151,9 +152,11 @@ TEST(Clustering, StraightWallInvariants) {
     for (const auto& v : out) {
       total += v.count;
       weighted += v.count * v.mean;
-      if (avg == ClusterAveraging::Plain) {
-        EXPECT_NEAR(v.mean.x(), 1.0, 1e-12);
-      }
+      // Directions and lengths are averaged apart: the virtual obstacle points inside the wall's
+      // span of hits and its length lies between the nearest (1 m) and farthest (4 m) hit.
+      EXPECT_GT(v.mean.x(), 0.0);
+      EXPECT_GE(v.mean.norm(), 1.0 - 1e-12);
+      EXPECT_LE(v.mean.norm(), 4.0 + 1e-12);
       bool member = false;
       for (const auto& h : hits) member |= (h.offset - v.nearest).norm() < 1e-12;
       EXPECT_TRUE(member);
@@ -162,9 +165,7 @@ TEST(Clustering, StraightWallInvariants) {
     }
     EXPECT_EQ(total, 13);
     EXPECT_TRUE(foot);
-    if (avg == ClusterAveraging::Weighted) {
-      EXPECT_NEAR((weighted - sum).norm(), 0.0, 1e-12);
-    }
+    (void)weighted;
     const std::size_t m = out.size();
     const std::size_t pairs = m < 2 ? 0 : (m == 2 ? 1 : m);
     for (std::size_t k = 0; k < pairs; ++k) {
@@ -192,10 +193,11 @@ TEST(Clustering, NearestAndAverageDistanceModes) {
     EXPECT_LE(near[k].distance, avg[k].distance + 1e-12);
   }
   // A two-hit cluster by hand: 1 m at 0° and 1/cos(11.25°) at 11.25° on the wall x = 1: the mean
-  // is (1, tan(11.25°)/2), farther than the nearest hit's 1 m.
+  // points at 5.625° with the mean length (1 + 1/cos(11.25°))/2, farther than the nearest hit's 1 m.
   const auto two = cluster({hits[0], hits[1]}, 25, ClusterAveraging::Plain, ClusterDistance::Average);
   ASSERT_EQ(two.size(), 1u);
-  EXPECT_NEAR(two[0].distance, std::hypot(1.0, std::tan(11.25 * kDeg) / 2), 1e-12);
+  EXPECT_NEAR(two[0].distance, (1.0 + 1.0 / std::cos(11.25 * kDeg)) / 2, 1e-12);
+  EXPECT_NEAR(std::atan2(two[0].mean.y(), two[0].mean.x()), 5.625 * kDeg, 1e-12);
 }
 
 // SPEC 4.4 and clustering.hpp (ClusterAveraging::Plain): "plain pairwise averaging chains along a
@@ -203,9 +205,6 @@ TEST(Clustering, NearestAndAverageDistanceModes) {
 // documented smallest-angle-first order the merges stay balanced and never chain: the wall ends
 // as 4 virtual obstacles (of 4, 3, 2 and 4 hits).
 TEST(Clustering, PlainAveragingChainsAlongAStraightWall) {
-  GTEST_SKIP() << "BUG: clustering.cpp merges the smallest angle first, which never chains: the 13 hits of "
-                  "a straight wall 1 m ahead stay 4 clusters with plain averaging and 25°, contrary to "
-                  "the Plain documentation in clustering.hpp and SPEC 4.4";
   const auto out = cluster(wallHits(), 25, ClusterAveraging::Plain);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].count, 13);
@@ -216,8 +215,6 @@ TEST(Clustering, PlainAveragingChainsAlongAStraightWall) {
 // The paper's purpose for the agent: a C around the robot becomes one virtual obstacle, so that
 // the robot is not held in its local minimum.
 TEST(Clustering, CShapeFromInsideBecomesOne) {
-  GTEST_SKIP() << "BUG: same root cause as PlainAveragingChainsAlongAStraightWall: the 29 hits from inside "
-                  "a C stay 9 clusters with plain averaging and 25°";
   const auto hits = cHits();
   ASSERT_EQ(hits.size(), 29u);
   const auto out = cluster(hits, 25, ClusterAveraging::Plain);
@@ -238,4 +235,19 @@ TEST(Clustering, CShapeHitsByHand) {
       EXPECT_NEAR(h.distance, 1.0, 1e-12);
     }
   }
+}
+
+// The other merge order, smallest angle first, stays balanced: a straight wall ends as several
+// virtual obstacles, each pair of neighbours at least the threshold apart (the controller's default,
+// chosen by measurement, see docs/controller.md).
+TEST(Clustering, SmallestFirstKeepsAWallAsSeveral) {
+  const auto hits = wallHits();
+  std::vector<VirtualObstacle> out;
+  clusterObstacles({hits.data(), hits.size()}, 25 * kDeg, ClusterAveraging::Plain, ClusterDistance::Nearest, out,
+                   ClusterOrder::SmallestFirst);
+  ASSERT_GT(out.size(), 1u);
+  int members = 0;
+  for (const auto& o : out) members += o.count;
+  EXPECT_EQ(members, static_cast<int>(hits.size()));
+  for (std::size_t k = 0; k + 1 < out.size(); ++k) EXPECT_GE(angleBetween(out[k].mean, out[k + 1].mean), 25 * kDeg);
 }

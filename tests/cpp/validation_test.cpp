@@ -285,8 +285,6 @@ TEST(Validation, PerceptionOfOutOfRange) {
 // step is 3 cm: a 1 cm box that passes validation collapses to a degenerate polygon and Box2D's
 // assertion aborts the whole process (SIGABRT) instead of an std::invalid_argument.
 TEST(Validation, SmallShapeFarAwayIsRejectedNotAborted) {
-  GTEST_SKIP() << "BUG: geometry_checks.cpp validateObstacle checks sizes in double only; a 0.01 m box at "
-                  "(5e5, 5e5) passes, then b2PolygonShape::Set asserts (process abort, exit 134)";
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {

@@ -197,8 +197,6 @@ TEST(WorldStep, SpeedNeverExceedsMaxSpeed) {
 // A huge but finite force must still give max speed along the force. clampNorm computes
 // v.norm() as sqrt(x² + y²), which overflows to inf for |v| > ~1e154, and then v·(limit/inf) = 0.
 TEST(WorldStep, HugeFiniteForceGivesMaxSpeedAlongIt) {
-  GTEST_SKIP() << "BUG: vec2.hpp clampNorm overflows (norm of a vector > ~1e154 is inf), so a force of "
-                  "1e200 leaves the robot at rest instead of at max_speed along the force";
   World w;
   w.addRobot(robotAt(0, 0));
   w.setController(std::make_shared<FixedForce>(Vec2(1e200, 0)));

@@ -2,6 +2,7 @@
 /// @file vec2.hpp
 /// The engine's 2-D vector and a small read-only span (C++17 has no std::span).
 #include <Eigen/Core>
+#include <cmath>
 #include <cstddef>
 
 namespace swarmnav {
@@ -28,7 +29,8 @@ inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y()
 
 /// v with its norm clamped to at most `limit` (the zero vector stays zero).
 inline Vec2 clampNorm(const Vec2& v, double limit) {
-  const double n = v.norm();
+  double n = v.norm();
+  if (!std::isfinite(n)) n = std::hypot(v.x(), v.y());  // |v| > 1e154 overflows the plain norm
   return n > limit ? Vec2(v * (limit / n)) : v;
 }
 
