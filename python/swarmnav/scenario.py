@@ -641,11 +641,16 @@ _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _c
 
 
 def _yaml_error_reason(exc: yaml.YAMLError) -> str:
+    if isinstance(exc, yaml.reader.ReaderError):  # a character YAML does not allow (NUL, ...)
+        char = exc.character
+        code = f"byte #x{char[0]:02x}" if isinstance(char, bytes) else f"character #x{char:04x}"
+        return f"YAML syntax error at character {exc.position + 1}: unacceptable {code}: {exc.reason}"
     mark = getattr(exc, "problem_mark", None)
     problem = getattr(exc, "problem", None) or str(exc)
     context = getattr(exc, "context", None)
     where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-    return f"YAML syntax error{where}: {problem}" + (f" ({context})" if context else "")
+    reason = f"YAML syntax error{where}: {problem}" + (f" ({context})" if context else "")
+    return " ".join(reason.split())  # one line, whatever PyYAML put in its message
 
 
 # --- entry points ----------------------------------------------------------------------
