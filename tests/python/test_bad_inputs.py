@@ -235,6 +235,7 @@ BAD_TEXTS = [
     ("yaml-syntax-error", "name: x\ngroups: [\n", "", "YAML syntax error at line"),
     ("duplicate-key", render({}) + "name: again\n", "", "the key 'name' is given twice"),
     ("tab-indentation", "name: x\nworld:\n\tdt: 0.03\n", "", "YAML syntax error"),
+    ("nul-character", "name: x\x00\n", "", "YAML syntax error at character 8: unacceptable character #x0000"),
 ]
 
 # Files the loader passes but the engine refuses when the world is built (validate builds it).
