@@ -15,5 +15,17 @@ from .result import Result, load_run
 from .runner import build_world, run
 from .scenario import ScenarioError, load_scenario, parse_scenario
 
-__all__ = ["Result", "ScenarioError", "build_world", "load_run", "load_scenario", "parse_scenario", "run"]
+
+def sweep(spec, out, client=None, **options):
+    """Runs a parameter sweep (see ``swarmnav.sweep.sweep``); returns the run table (pandas).
+
+    >>> swarmnav.sweep("studies/benchmark-paper.yaml", out="runs/bench")   # doctest: +SKIP
+    """
+    from .sweep import sweep as _sweep
+
+    return _sweep(spec, out=out, client=client, **options)
+
+
+__all__ = ["Result", "ScenarioError", "build_world", "load_run", "load_scenario", "parse_scenario", "run",
+           "sweep"]
 __version__ = "0.1.0"

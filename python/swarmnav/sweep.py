@@ -56,6 +56,7 @@ import re
 import signal
 import socket
 import sys
+import types
 import threading
 import time
 import traceback
@@ -1115,3 +1116,14 @@ def sweep(spec: Any, out: str | os.PathLike, client=None, *, workers: Optional[i
     """
     return run_sweep(spec, out, workers=workers, client=client, resume=resume, progress=progress).table
 
+
+
+class _CallableModule(types.ModuleType):
+    """Importing ``swarmnav.sweep`` rebinds the package attribute to this module; keep
+    ``swarmnav.sweep(spec, out=...)`` working either way."""
+
+    def __call__(self, *args, **kwargs):
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule
