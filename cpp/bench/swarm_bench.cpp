@@ -53,6 +53,7 @@ struct Options {
   bool hash = false;
   bool introspection = false;
   bool target_only = false;  // --controller target: the target-only baseline (collides freely)
+  bool converge = false;     // --converge: the target at the crowd's centre instead of far ahead
 };
 
 const char* kUsage =
@@ -74,6 +75,7 @@ const char* kUsage =
     "  --no-bodies           no Box2D kinematic mirror of the robots (WorldDef::robot_bodies = false)\n"
     "  --hash                print a hash of the final state and of the recorded trajectory\n"
     "  --introspection       record events, weights, terms and forces too (with --record)\n"
+    "  --converge            target at the crowd's centre (a converging crowd) instead of far ahead\n"
     "  --controller C        paper (default: PaperController, default parameters) or target\n"
     "                        (TargetController: ignores everyone, for collision-heavy checks)\n"
     "  --json                print one JSON object instead of text\n";
@@ -128,6 +130,7 @@ Options parse(int argc, char** argv) {
     else if (flag == "--no-bodies") o.bodies = false;
     else if (flag == "--hash") o.hash = true;
     else if (flag == "--introspection") o.introspection = true;
+    else if (flag == "--converge") o.converge = true;
     else if (flag == "--controller") {
       const std::string c = value();
       if (c == "paper") o.target_only = false;
@@ -222,7 +225,7 @@ Scene standardScene(const Options& o) {
     if (static_cast<long>(s.starts.size()) < o.robots) continue;
     double top = 0.0;
     for (const Vec2& q : s.starts) top = std::max(top, q.y());
-    s.target = Vec2(width + 1000.0, top / 2);
+    s.target = o.converge ? Vec2(width / 2, top / 2) : Vec2(width + 1000.0, top / 2);
     return s;
   }
 }

@@ -45,6 +45,35 @@ class NeighbourGrid {
       }
   }
 
+  /// forEachNearSlot restricted to the cells of the 3×3 that come within `reach` of p: every robot
+  /// within reach of p is visited (and others may be).
+  template <class F>
+  void forEachNearSlotWithin(const Vec2& p, double reach, F&& f) const {
+    if (!(reach < cell_)) return forEachNearSlot(p, f);
+    const std::int64_t cx = cellOf(p.x()), cy = cellOf(p.y());
+    // Cell boundaries as floor() draws them, give or take rounding: a margin keeps this conservative.
+    const double margin = 1e-9 * (std::abs(p.x()) + std::abs(p.y()) + cell_);
+    const double r = reach + margin;
+    const double fx = p.x() - cx * cell_, fy = p.y() - cy * cell_;  // offset inside its cell
+    const bool left = fx <= r, right = cell_ - fx <= r, down = fy <= r, up = cell_ - fy <= r;
+    for (std::int64_t dy = -1; dy <= 1; ++dy) {
+      if ((dy < 0 && !down) || (dy > 0 && !up)) continue;
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        if ((dx < 0 && !left) || (dx > 0 && !right)) continue;
+        if (dx != 0 && dy != 0) {  // a corner cell: the distance to its corner decides
+          const double ex = dx < 0 ? fx : cell_ - fx, ey = dy < 0 ? fy : cell_ - fy;
+          if (ex * ex + ey * ey > r * r) continue;
+        }
+        const std::int64_t x = cx + dx, y = cy + dy;
+        const std::uint32_t b = bucket(x, y);
+        const Slot* s = slots_.data() + start_[b];
+        const Slot* e = slots_.data() + start_[b + 1];
+        for (; s != e; ++s)
+          if (s->cx == x && s->cy == y) f(*s);
+      }
+    }
+  }
+
   /// Calls f(j) for every robot j in the 3×3 cells around p, in the order of forEachNearSlot.
   template <class F>
   void forEachNear(const Vec2& p, F&& f) const {

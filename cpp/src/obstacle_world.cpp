@@ -193,6 +193,10 @@ void ObstacleWorld::gatherDisk(const Vec2& c, double r, std::vector<int>& out) c
   if (!sorted) std::sort(out.begin(), out.end());
 }
 
+void ObstacleWorld::gatherWithin(const Vec2& c, double reach, std::vector<int>& out) const {
+  gatherDisk(c, reach, out);  // the same test: bounding circle within reach (plus slack) of c
+}
+
 void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
   out.origin = c;
   out.length = length;

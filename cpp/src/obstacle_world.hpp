@@ -47,6 +47,10 @@ class ObstacleWorld {
   /// Whether the segment from→to hits any of the given pieces (same answer as rayCast(...) <= 1).
   bool blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const;
 
+  /// Indices, ascending, of every piece whose bounding circle comes within `reach` of c: a superset
+  /// of the pieces whose surface does.
+  void gatherWithin(const Vec2& c, double reach, std::vector<int>& out) const;
+
   /// The pieces around one point, with what the culling tests need: one robot's obstacle sensing.
   struct Around {
     struct Item {

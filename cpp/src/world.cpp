@@ -110,6 +110,8 @@ struct World::Impl {
   };
   std::vector<BlockSummary> blocks;
   bool monitor_pending = false;
+  double monitor_bound_rr = 1e300, monitor_bound_ro = 1e300;  // the run's minima before this monitor
+  double max_radius = 0.0;
   std::vector<OverlapState> overlaps;
   std::vector<std::vector<CollisionEvent>> new_collisions;  // per robot, this step
   std::vector<double> clear_rr, clear_ro;                   // per robot, this step
@@ -252,6 +254,7 @@ void World::Impl::start() {
   arrival.assign(N, -1);
   pos_back.assign(pos.size(), 0.0);
   blocks.assign(static_cast<std::size_t>((N + kBlock - 1) / kBlock), BlockSummary{});
+  for (const auto& r : robots) max_radius = std::max(max_radius, r.radius);
   vel_back.assign(vel.size(), 0.0);
   ray_table_of.resize(N);
   for (int i = 0; i < N; ++i) {
@@ -359,8 +362,11 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
   std::atomic<std::int64_t> monitor_ns{0}, sense_ns{0}, decide_ns{0}, commit_ns{0};
   std::atomic<int> first_bad{INT_MAX};
   const std::int64_t nblocks = static_cast<std::int64_t>(blocks.size());
-  if (monitor_first)
+  if (monitor_first) {
     for (auto& blk : blocks) blk.monitored = false;
+    monitor_bound_rr = outcome.min_clearance_robot_robot;
+    monitor_bound_ro = outcome.min_clearance_robot_obstacle;
+  }
   std::exception_ptr failure;
   try {
     pool.parallelFor(
@@ -467,12 +473,20 @@ void World::Impl::monitorRobot(int i, Scratch& s) {
   auto& events = new_collisions[i];
   events.clear();
 
+  // Clearances feed only the run's minima, so a pair or a piece that surely lies farther than
+  // the minimum so far (and does not overlap) can be skipped without changing any result:
+  // robot i's own clearance is then exact below that bound, and the minima exact everywhere.
   std::vector<int>& now = s.now;
   now.clear();
   double rr = 1e300;
-  grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
+  const double bound_rr = std::max(monitor_bound_rr, 0.0);
+  grid.forEachNearSlotWithin(qi, bound_rr + r.radius + max_radius, [&](const NeighbourGrid::Slot& o) {
     if (o.index <= i) return;
-    const double gap = (Vec2(o.x, o.y) - qi).norm() - r.radius - o.radius;
+    const Vec2 d = Vec2(o.x, o.y) - qi;
+    const double d2 = d.squaredNorm();
+    const double reach = bound_rr + r.radius + o.radius;
+    if (d2 > reach * reach * (1 + 1e-9)) return;  // gap > bound: neither the minimum nor an overlap
+    const double gap = d.norm() - r.radius - o.radius;
     rr = std::min(rr, gap);
     if (gap < 0) now.push_back(o.index);
   });
@@ -485,7 +499,13 @@ void World::Impl::monitorRobot(int i, Scratch& s) {
   now.clear();
   double ro = 1e300;
   // Within the vision radius, and never less than the body: an overlap is seen whatever the robot sees.
-  obstacle_world.gather(qi, std::max(r.vision_radius, r.radius), s.near);
+  const double square = std::max(r.vision_radius, r.radius);
+  const double reach_ro = std::max(monitor_bound_ro, 0.0) + r.radius;
+  if (reach_ro + ObstacleWorld::slack(std::abs(qi.x()) + std::abs(qi.y()) + square) < square)
+    // Every piece that can come within the bound lies inside the square: test those alone.
+    obstacle_world.gatherWithin(qi, reach_ro, s.near);
+  else
+    obstacle_world.gather(qi, square, s.near);
   for (int k : s.near) {
     const double gap = signedDistance(pieces[k], qi) - r.radius;
     ro = std::min(ro, gap);
@@ -516,6 +536,8 @@ void World::Impl::monitorBlock(std::int64_t block, Scratch& s) {
 }
 
 void World::Impl::monitorAll() {
+  monitor_bound_rr = outcome.min_clearance_robot_robot;
+  monitor_bound_ro = outcome.min_clearance_robot_obstacle;
   pool.parallelFor(
       static_cast<std::int64_t>(blocks.size()),
       [&](std::int64_t b, std::int64_t e) {
