@@ -4,7 +4,8 @@ leaves a partial file under the final name, and never clobbers the previous outp
 
 A full disk is simulated by making ``os.fsync`` (what ``swarmnav.atomic`` calls before the
 rename) or the file's ``write`` raise ``OSError(ENOSPC)``; the folder must then hold exactly
-what it held before.
+what it held before. The last part checks what successful commands write and print, and
+their exit codes (issue 2).
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ import errno
 import io
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +29,7 @@ from swarmnav.atomic import OutputError
 from swarmnav.scenario import parse_scenario
 
 ENOSPC_TEXT = os.strerror(errno.ENOSPC)  # "No space left on device"
+REPO = Path(__file__).resolve().parents[2]
 
 SMALL = """\
 name: outputs
@@ -314,3 +318,69 @@ def test_cli_out_naming_a_file_is_a_clean_error(tmp_path, scenario_file, capsys)
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and err.startswith("swarmnav: error: ") and "Traceback" not in err
     assert out.read_text() == "not a folder"
+
+
+# --- what a successful command writes and says (issue 2: CLI exit codes and outputs) -------------
+
+SPEC_METRICS = {"scenario", "robots", "arrived", "success", "collisions", "time_to_goal", "min_clearance",
+                "steps", "sim_time", "wall_time"}  # fmt: skip
+
+
+def test_cli_validate_ok_says_what_it_checked_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    path = REPO / "scenarios" / "paper-wall.yaml"
+    assert cli.main(["validate", str(path)]) == cli.EXIT_OK
+    captured = capsys.readouterr()
+    assert captured.out == "ok: paper-wall: 9 robots in 1 group(s), 3 obstacle(s), 120 s at dt 0.03 s\n"
+    assert captured.err == ""
+    assert listing(tmp_path) == {}
+
+
+def test_cli_run_writes_the_run_directory(tmp_path, scenario_file, capsys):
+    out = tmp_path / "out"
+    code = cli.main(["run", str(scenario_file), "--out", str(out), "--set", "world.seed=7", "--threads", "1"])
+    assert code == cli.EXIT_OK
+    captured = capsys.readouterr()
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert SPEC_METRICS <= set(metrics)
+    assert set(metrics["collisions"]) == {"robot_robot", "robot_obstacle"}
+    assert set(metrics["time_to_goal"]) == {"mean", "max"} and set(metrics["min_clearance"]) == {"robot_robot", "robot_obstacle"}
+    assert metrics["scenario"] == "outputs" and metrics["robots"] == 3 and metrics["seed"] == 7
+    assert metrics["interrupted"] is False and metrics["threads"] == 1
+    assert metrics["sim_time"] == pytest.approx(metrics["steps"] * 0.03)
+    with np.load(out / "trajectory.npz") as z:
+        assert z["positions"].shape == (metrics["steps"] + 1, 3, 2)
+        assert z["arrival_step"].shape == (3,)
+    assert json.loads((out / "scenario.json").read_text())["world"]["seed"] == 7  # the override is recorded
+    assert (out / "trajectories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert captured.out.startswith("outputs: ") and " arrived" in captured.out and captured.out.count("\n") == 1
+    assert "Traceback" not in captured.err
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_cli_run_without_plot(tmp_path, scenario_file, capsys):
+    out = tmp_path / "out"
+    assert cli.main(["run", str(scenario_file), "--out", str(out), "--no-plot", "--quiet"]) == cli.EXIT_OK
+    assert capsys.readouterr().out == ""  # --quiet: no summary line
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "scenario.json", "trajectory.npz"]
+
+
+def test_cli_demo_writes_one_folder_per_scenario_and_a_summary(tmp_path, scenario_file, capsys):
+    out = tmp_path / "demo"
+    assert cli.main(["demo", str(scenario_file), "--out", str(out)]) == cli.EXIT_OK
+    assert (out / "small" / "metrics.json").is_file() and (out / "small" / "trajectories.png").is_file()
+    summary = (out / "summary.md").read_text()
+    assert summary.startswith("| scenario | robots |") and "| outputs | 3 |" in summary
+
+
+def test_cli_params_lists_the_controller_parameters(capsys):
+    assert cli.main(["params", "--json"]) == cli.EXIT_OK
+    params = json.loads(capsys.readouterr().out)
+    assert {"u_max", "d_formation", "c1"} <= {p["name"] for p in params}
+
+
+def test_module_entry_point_in_a_real_process(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "swarmnav", "validate", str(REPO / "scenarios" / "open-field.yaml")],
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("ok: open-field: 9 robots")
