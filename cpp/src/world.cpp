@@ -51,9 +51,9 @@ std::string str(const Vec2& p) {
 const char* kTermNames[kTermCount] = {"target", "group", "obstacle", "damping"};
 
 /// Robots per Box2D world of the kinematic mirror. Kinematic bodies never interact (no contacts),
-/// so splitting them over several worlds changes no body's state; it keeps each broad-phase tree
-/// small and lets the worlds step in parallel.
-constexpr int kMirrorShard = 1024;
+/// so splitting them over several worlds changes no body; small worlds keep each broad-phase tree
+/// small (cheap proxy moves) and step in parallel.
+constexpr int kMirrorShard = 256;
 
 /// Robots sensed, then decided, then integrated as one block inside a parallel chunk: small enough
 /// that the block's perception records are still in cache when its controllers read them.
@@ -440,7 +440,6 @@ void World::Impl::commit(PhaseTimes& share) {
   // are independent: they run side by side.
   const std::int64_t shards = static_cast<std::int64_t>(robot_worlds.size());
   std::atomic<std::int64_t> mirror_ns{0}, grid_ns{0};
-  const float dt = static_cast<float>(def.dt);
   pool.parallelFor(
       shards + 1,
       [&](std::int64_t b, std::int64_t e) {
@@ -453,9 +452,14 @@ void World::Impl::commit(PhaseTimes& share) {
           }
           const std::int64_t w = task - 1;
           const int lo = static_cast<int>(w) * kMirrorShard, hi = std::min(n(), lo + kMirrorShard);
-          for (int i = lo; i < hi; ++i)
+          // Each body is put where its robot is (float32 of the exact state: no drift) with the
+          // robot's velocity; a zero-length Step then brings the broad phase up to date. Cheaper
+          // than letting Box2D integrate: no island per body, no profiling timers per island.
+          for (int i = lo; i < hi; ++i) {
+            bodies[i]->SetTransform(b2Vec2(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1])), 0.0f);
             bodies[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
-          robot_worlds[w]->Step(dt, 1, 1);
+          }
+          robot_worlds[w]->Step(0.0f, 1, 1);
           mirror_ns += nanos(t0, Clock::now());
         }
       },
@@ -657,6 +661,14 @@ const RobotDef& World::robot(int i) const { return impl_->robots.at(i); }
 const ObstacleDef& World::obstacle(int i) const { return impl_->obstacles.at(i); }
 const std::vector<ObstaclePiece>& World::obstaclePieces() const { return impl_->pieces; }
 const std::vector<RobotMemory>& World::memories() const { return impl_->memories; }
+
+std::vector<double> World::mirrorPositions() const {
+  const Impl& m = *impl_;
+  std::vector<double> out;
+  out.reserve(2 * m.bodies.size());
+  for (const b2Body* b : m.bodies) out.insert(out.end(), {b->GetPosition().x, b->GetPosition().y});
+  return out;
+}
 
 Perception World::perceptionOf(int i) {
   Impl& m = *impl_;

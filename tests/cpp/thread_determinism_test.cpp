@@ -256,6 +256,24 @@ TEST(ThreadDeterminism, MirrorDoesNotChangeTheRun) {
   EXPECT_TRUE(run(scene, o) == with);
 }
 
+TEST(Mirror, BodiesSitWhereTheRobotsAre) {
+  // The Box2D kinematic mirror holds each robot at the float32 of its exact position, every step
+  // (several mirror worlds: 1,000 robots).
+  const Scene scene = crowdScene();
+  RunOptions o;
+  o.threads = 2;
+  auto w = makeWorld(scene, o);
+  for (int k = 0; k < 3; ++k) {
+    w->step(k == 0 ? 1 : 17);
+    const std::vector<double> mirror = w->mirrorPositions();
+    ASSERT_EQ(mirror.size(), 2 * scene.robots.size());
+    for (std::size_t c = 0; c < mirror.size(); ++c)
+      ASSERT_EQ(mirror[c], static_cast<double>(static_cast<float>(w->positions()[c]))) << c;
+  }
+  o.bodies = false;
+  EXPECT_TRUE(makeWorld(scene, o)->mirrorPositions().empty());
+}
+
 TEST(Recording, Float32FramesAreTheRoundedFloat64Frames) {
   const Scene scene = paperScene();
   RunOptions o;

@@ -112,6 +112,9 @@ class World {
   const std::vector<ObstaclePiece>& obstaclePieces() const;
   /// Each robot's memory (for introspection and tests).
   const std::vector<RobotMemory>& memories() const;
+  /// Where the Box2D kinematic mirror holds the robots (float32, as Box2D stores them), N×2
+  /// row-major; empty when robot_bodies is off or before the first step. For tests.
+  std::vector<double> mirrorPositions() const;
   /// The perception record robot i received in the last step (built on demand for step 0).
   /// Its spans stay valid until the next step.
   Perception perceptionOf(int i);
