@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "neighbour_grid.hpp"
 #include "obstacle_world.hpp"
 #include "swarmnav/obstacle.hpp"
 #include "swarmnav/paper_controller.hpp"
@@ -316,6 +317,53 @@ TEST(Recording, RecordingBytesIsWhatTheRecordingGrowsBy) {
         EXPECT_EQ(w.recordedBytes(), first + more);
         EXPECT_EQ(w.recordingBytes(0), 0u);
       }
+}
+
+TEST(NeighbourGrid, DenseAndHashedLayoutsVisitTheSameRobotsInTheSameOrder) {
+  Rng rng{11};
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE(trial);
+    const int n = 50 + 400 * trial;
+    const double spread = trial % 2 ? 30.0 : 200.0;
+    std::vector<double> pos(2 * n), vel(2 * n), rad(n);
+    for (int i = 0; i < n; ++i) {
+      pos[2 * i] = rng.uniform(-spread, spread) + (trial == 5 && i % 2 ? 5e4 : 0.0);  // 5: two far groups
+      pos[2 * i + 1] = rng.uniform(-spread, spread);
+      vel[2 * i] = rng.uniform(-2, 2), vel[2 * i + 1] = rng.uniform(-2, 2);
+      rad[i] = rng.uniform(0.1, 0.5);
+    }
+    NeighbourGrid dense, hashed;
+    dense.build(pos.data(), n, 4.0, vel.data(), rad.data());
+    hashed.build(pos.data(), n, 4.0, vel.data(), rad.data(), false);
+    EXPECT_EQ(dense.dense(), trial != 5 && spread < 100) << "layout chosen";
+    EXPECT_FALSE(hashed.dense());
+    for (int q = 0; q < 500; ++q) {
+      const Vec2 p = q < n ? Vec2(pos[2 * q], pos[2 * q + 1]) : Vec2(rng.uniform(-spread - 8, spread + 8), rng.uniform(-spread - 8, spread + 8));
+      const double reach = rng.uniform(0.0, 5.0);
+      for (int mode = 0; mode < 2; ++mode) {
+        std::vector<int> a, b;
+        auto collect = [](std::vector<int>& out) {
+          return [&out](const NeighbourGrid::Slot& s) { out.push_back(s.index); };
+        };
+        if (mode == 0) {
+          dense.forEachNearSlot(p, collect(a));
+          hashed.forEachNearSlot(p, collect(b));
+        } else {
+          dense.forEachNearSlotWithin(p, reach, collect(a));
+          hashed.forEachNearSlotWithin(p, reach, collect(b));
+          // Every robot within reach is visited.
+          for (int j = 0; j < n; ++j) {
+            const bool in3x3 = std::abs(std::floor(pos[2 * j] / 4.0) - std::floor(p.x() / 4.0)) <= 1 &&
+                               std::abs(std::floor(pos[2 * j + 1] / 4.0) - std::floor(p.y() / 4.0)) <= 1;
+            if (in3x3 && std::hypot(pos[2 * j] - p.x(), pos[2 * j + 1] - p.y()) <= reach) {
+              EXPECT_NE(std::find(a.begin(), a.end(), j), a.end()) << "robot " << j << " within reach";
+            }
+          }
+        }
+        ASSERT_EQ(a, b) << "query " << q << " mode " << mode;
+      }
+    }
+  }
 }
 
 namespace {
