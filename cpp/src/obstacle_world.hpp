@@ -152,6 +152,7 @@ void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hi
   b2RayCastInput in;
   in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
   const double step = 2 * M_PI / rays;
+  std::uint64_t hits = 0;  // rays (below 64) that hit something
   auto tryRay = [&](const Around::Item& n, int r) {
     const double dx = dirs[r].x(), dy = dirs[r].y();
     const double along = n.vx * dx + n.vy * dy;
@@ -165,6 +166,7 @@ void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hi
     if (n.fixture->RayCast(&out, in, 0) && out.fraction < best[r]) {
       best[r] = out.fraction;
       clip[r] = out.fraction;
+      if (r < 64) hits |= std::uint64_t{1} << r;
     }
   };
   for (const Around::Item& n : a.items) {
@@ -182,7 +184,18 @@ void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hi
       for (int r = 0; r < rays; ++r) tryRay(n, r);
       continue;
     }
-    for (int k = k0; k <= k1; ++k) tryRay(n, ((k % rays) + rays) % rays);
+    for (int k = k0; k <= k1; ++k) {
+      int r = k < 0 ? k + rays : (k >= rays ? k - rays : k);  // k stays within one turn either side
+      if (r < 0 || r >= rays) r = ((k % rays) + rays) % rays;
+      tryRay(n, r);
+    }
+  }
+  if (rays <= 64) {
+    for (; hits; hits &= hits - 1) {  // the rays that hit, in ray order
+      const int r = __builtin_ctzll(hits);
+      hit(r, best[r]);
+    }
+    return;
   }
   for (int r = 0; r < rays; ++r)
     if (best[r] <= 1.0) hit(r, best[r]);

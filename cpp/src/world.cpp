@@ -69,6 +69,8 @@ struct OverlapState {
 struct Scratch {
   std::vector<int> near, now;
   ObstacleWorld::Around around;
+  std::vector<NeighbourReading> candidates;
+  std::vector<Vec2> candidate_positions;
 };
 
 }  // namespace
@@ -300,19 +302,33 @@ void World::Impl::senseRobot(int i, Scratch& s) {
   ObstacleWorld::Around& near = s.around;
   obstacle_world.around(qi, vision, near);  // every piece a ray or a line of sight could hit
 
+  // Every candidate of the 3×3 cells is written, and kept only if within vision: no branch to
+  // mispredict per candidate. Then the line of sight thins the kept ones (visit order throughout).
+  auto& tmp = s.candidates;
+  auto& where = s.candidate_positions;
+  std::size_t kept = 0;
+  const double vision2 = vision * vision;
+  grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
+    if (kept == tmp.size()) tmp.resize(2 * tmp.size() + 16), where.resize(tmp.size());
+    const Vec2 qj(o.x, o.y);
+    where[kept] = qj;
+    const Vec2 d = qj - qi;
+    const double dist2 = d.squaredNorm();
+    NeighbourReading& c = tmp[kept];
+    c.offset = d;
+    c.relative_velocity = Vec2(o.vx, o.vy) - pi;
+    c.distance = dist2;  // the square for now
+    kept += (o.index != i) & (dist2 <= vision2) & (dist2 != 0.0);
+  });
   auto& nb = neighbours[i];
   nb.clear();
   const bool los = def.line_of_sight && !near.empty();
-  grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
-    if (o.index == i) return;
-    const Vec2 qj(o.x, o.y);
-    const Vec2 d = qj - qi;
-    const double dist2 = d.squaredNorm();
-    if (dist2 > vision * vision || dist2 == 0.0) return;
-    const double dist = std::sqrt(dist2);
-    if (los && obstacle_world.blocked(near, qj, dist)) return;
-    nb.push_back({d, Vec2(o.vx, o.vy) - pi, dist});
-  });
+  for (std::size_t k = 0; k < kept; ++k) {
+    NeighbourReading c = tmp[k];
+    c.distance = std::sqrt(c.distance);
+    if (los && obstacle_world.blocked(near, where[k], c.distance)) continue;
+    nb.push_back(c);
+  }
   // Canonical order, so that the sums in the controller never depend on robot indices.
   std::sort(nb.begin(), nb.end(), [](const NeighbourReading& a, const NeighbourReading& b) {
     return a.offset.x() != b.offset.x() ? a.offset.x() < b.offset.x() : a.offset.y() < b.offset.y();
