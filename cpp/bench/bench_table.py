@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Runs swarm_bench over the BENCHMARKS.md grid and prints the table.
+
+For every robot count N and thread count T (and, with --bodies both, with and without the Box2D
+robot mirror) it runs swarm_bench --json K times, round-robin over the configurations so that a
+busy spell of the host hits all of them alike, and reports the median robot-steps/s, the spread,
+the phase shares of the median run and the ratios the targets are stated in.
+
+    python3 cpp/bench/bench_table.py --bench build/bench/cpp/swarm_bench --runs 5 > table.md
+
+Every run's JSON goes to --raw (one object per line) for later checking.
+"""
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+
+# Steps per run: each run lasts at least about a second on this class of machine (2 cores),
+# except N = 1e5, where fewer steps are enough (and memory, not time, is the point).
+STEPS = {100: 15000, 1000: 1500, 10000: 150, 100000: 20}
+
+
+def run(bench, n, threads, bodies, seed):
+    cmd = [bench, "--robots", str(n), "--steps", str(STEPS[n]), "--threads", str(threads), "--seed", str(seed), "--json"]
+    if not bodies:
+        cmd.append("--no-bodies")
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return " ".join(cmd[1:]), json.loads(out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bench", required=True, help="path of the swarm_bench binary")
+    ap.add_argument("--runs", type=int, default=5, help="runs per configuration (median of these)")
+    ap.add_argument("--robots", type=int, nargs="*", default=sorted(STEPS), choices=sorted(STEPS))
+    ap.add_argument("--threads", type=int, nargs="*", default=[1, 2])
+    ap.add_argument("--bodies", choices=["on", "off", "both"], default="both")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--raw", help="append every run's JSON here")
+    a = ap.parse_args()
+    bodies = {"on": [True], "off": [False], "both": [True, False]}[a.bodies]
+    configs = [(n, t, b) for b in bodies for n in a.robots for t in a.threads]
+    results = {c: [] for c in configs}
+    commands = {}
+    raw = open(a.raw, "a") if a.raw else None
+    for k in range(a.runs):
+        for c in configs:
+            cmd, d = run(a.bench, *c, a.seed)
+            commands[c] = cmd
+            results[c].append(d)
+            if raw:
+                raw.write(json.dumps(d) + "\n")
+                raw.flush()
+            print(f"run {k + 1}/{a.runs}: N={c[0]} T={c[1]} bodies={'on' if c[2] else 'off'}: "
+                  f"{d['robot_steps_per_second']:.3g} robot-steps/s", file=sys.stderr)
+
+    def median_run(c):
+        runs = sorted(results[c], key=lambda d: d["robot_steps_per_second"])
+        return runs[len(runs) // 2]
+
+    def med(c):
+        return statistics.median(d["robot_steps_per_second"] for d in results[c])
+
+    print("| mirror | N | threads | steps | robot-steps/s (median) | min–max | ms/step | ns/robot-step | "
+          "sense / decide / commit / monitor | neighbours | ray hits | vs 1 thread |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|")
+    for c in configs:
+        n, t, b = c
+        d = median_run(c)
+        rates = [x["robot_steps_per_second"] for x in results[c]]
+        s = d["phase_shares"]
+        one = (n, 1, b)
+        speedup = f"{med(c) / med(one):.2f}×" if one in results and t != 1 else ""
+        print(f"| {'on' if b else 'off'} | {n:,} | {t} | {d['steps']} | {med(c):.3g} | {min(rates):.3g}–{max(rates):.3g} | "
+              f"{d['ms_per_step']:.3g} | {1e9 / med(c):.0f} | "
+              f"{100 * s['sense']:.0f} / {100 * s['decide']:.0f} / {100 * s['commit']:.0f} / {100 * s['monitor']:.0f} % | "
+              f"{d['neighbours_per_robot']:.2f} | {d['ray_hits_per_robot']:.2f} | {speedup} |")
+    print()
+    for b in bodies:
+        if (1000, 1, b) in results and (100000, 1, b) in results:
+            ratio = med((1000, 1, b)) / med((100000, 1, b))
+            print(f"- mirror {'on' if b else 'off'}: per-robot cost at N = 100,000 / at N = 1,000 (1 thread): {ratio:.2f}")
+    print()
+    print("Commands (each run K times):")
+    print()
+    for c in configs:
+        print(f"    swarm_bench {commands[c]}")
+
+
+if __name__ == "__main__":
+    main()
