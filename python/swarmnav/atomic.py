@@ -33,13 +33,43 @@ def atomic_open(path: str | os.PathLike, mode: str = "wb") -> Iterator[IO[Any]]:
             yield f
             f.flush()
             os.fsync(f.fileno())
-        os.replace(tmp, path)
+        if _staging:
+            _staging[-1].append((tmp, path))  # renamed when the whole set is written
+        else:
+            os.replace(tmp, path)
     except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         if isinstance(exc, OSError) and not isinstance(exc, OutputError):
             raise OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from exc
         raise
+
+
+_staging: list[list[tuple[str, Path]]] = []
+
+
+@contextlib.contextmanager
+def staged() -> Iterator[None]:
+    """Groups writes: every file is written to its temporary name first and all are renamed
+    into place, in the order written, only once every one succeeded. A failure leaves the
+    previous files as they were (no mix of an old and a new run)."""
+    _staging.append([])
+    try:
+        yield
+    except BaseException:
+        for tmp, _ in _staging.pop():
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+        raise
+    pending = _staging.pop()
+    try:
+        for tmp, path in pending:
+            os.replace(tmp, path)
+    except OSError as exc:
+        for tmp, _ in pending:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(tmp)
+        raise OutputError(exc.errno, f"cannot write {exc.filename}: {exc.strerror or exc}") from exc
 
 
 def _umask() -> int:

@@ -55,7 +55,15 @@ class Result:
     def save(self, out_dir) -> Path:
         """Writes the run directory (every file atomically) and returns its path."""
         out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise atomic.OutputError(exc.errno, f"cannot write {out}: {exc.strerror or exc}") from exc
+        with atomic.staged():  # all files or none: never a new trajectory beside an old metrics.json
+            self._write(out)
+        return out
+
+    def _write(self, out: Path) -> None:
         t = self.robots
         arrays = dict(times=self.times, positions=self.positions, arrival_step=self.arrival_step,
                       collisions=self.collisions, radius=t.radius, vision_radius=t.vision_radius,
@@ -68,7 +76,6 @@ class Result:
             atomic.write_npz(out / "introspection.npz", term_names=np.array(TERM_NAMES), **self.introspection)
         atomic.write_json(out / "scenario.json", self.scenario.to_dict())
         atomic.write_json(out / "metrics.json", self.metrics)  # last: its presence marks a complete run
-        return out
 
 
 def load_run(run_dir) -> Result:
