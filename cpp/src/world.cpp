@@ -71,7 +71,6 @@ struct Scratch {
   ObstacleWorld::Around around;
   std::vector<NeighbourReading> candidates;
   std::vector<Vec2> candidate_positions;
-  std::vector<int> order;
 };
 
 }  // namespace
@@ -321,39 +320,19 @@ void World::Impl::senseRobot(int i, Scratch& s) {
     c.distance = dist2;  // the square for now
     kept += (o.index != i) & (dist2 <= vision2) & (dist2 != 0.0);
   });
-  // Canonical order (offset x, then y), so that the sums in the controller never depend on robot
-  // indices. Distinct offsets have one sorted order, so a small insertion sort of indices gives
-  // exactly what std::sort gives; two neighbours at one point (a tie) take std::sort itself.
-  const bool los = def.line_of_sight && !near.empty();
-  auto& order = s.order;
-  order.clear();
-  for (std::size_t k = 0; k < kept; ++k) {
-    NeighbourReading& c = tmp[k];
-    c.distance = std::sqrt(c.distance);
-    if (los && obstacle_world.blocked(near, where[k], c.distance)) continue;
-    order.push_back(static_cast<int>(k));
-  }
-  auto less = [](const NeighbourReading& a, const NeighbourReading& b) {
-    return a.offset.x() != b.offset.x() ? a.offset.x() < b.offset.x() : a.offset.y() < b.offset.y();
-  };
-  bool tie = false;
-  for (std::size_t a = 1; a < order.size(); ++a) {
-    const int x = order[a];
-    std::size_t b = a;
-    for (; b > 0 && less(tmp[x], tmp[order[b - 1]]); --b) order[b] = order[b - 1];
-    order[b] = x;
-    if (b > 0 && !less(tmp[order[b - 1]], tmp[x])) tie = true;  // equal keys
-    if (b + 1 <= a && !less(tmp[x], tmp[order[b + 1]])) tie = true;
-  }
   auto& nb = neighbours[i];
   nb.clear();
-  if (!tie) {
-    for (int k : order) nb.push_back(tmp[k]);
-  } else {
-    std::sort(order.begin(), order.end());  // back to visit order, then exactly as before
-    for (int k : order) nb.push_back(tmp[k]);
-    std::sort(nb.begin(), nb.end(), less);
+  const bool los = def.line_of_sight && !near.empty();
+  for (std::size_t k = 0; k < kept; ++k) {
+    NeighbourReading c = tmp[k];
+    c.distance = std::sqrt(c.distance);
+    if (los && obstacle_world.blocked(near, where[k], c.distance)) continue;
+    nb.push_back(c);
   }
+  // Canonical order, so that the sums in the controller never depend on robot indices.
+  std::sort(nb.begin(), nb.end(), [](const NeighbourReading& a, const NeighbourReading& b) {
+    return a.offset.x() != b.offset.x() ? a.offset.x() < b.offset.x() : a.offset.y() < b.offset.y();
+  });
 
   auto& rd = readings[i];
   rd.clear();
