@@ -264,7 +264,22 @@ Text = Annotated[str, BeforeValidator(_check_str)]
 Name = Annotated[str, BeforeValidator(_check_name)]
 _Coord = Num(ge=-COORDINATE_LIMIT, le=COORDINATE_LIMIT, hint=": coordinates must lie within ±1e6 m")
 Point = Annotated[tuple[_Coord, _Coord], BeforeValidator(_pair_checker("a point [x, y]"))]
-_Extent = Num(ge=geometry.MIN_VERTEX_DISTANCE, hint=": Box2D cannot build shapes thinner than 5 mm")
+#: No length in a scenario (a size, a radius, a spacing) exceeds the world's ±1e6 m extent;
+#: larger ones would only overflow the geometry checks.
+MAX_LENGTH = 2 * COORDINATE_LIMIT
+
+
+def Length(**bounds) -> Any:
+    """A finite float within ``bounds`` and at most MAX_LENGTH."""
+    # Before-validators run last to first: ``bounds`` sees the value as written ("got -1").
+    return Annotated[
+        float,
+        BeforeValidator(_float_validator(le=MAX_LENGTH, hint=": lengths must fit in the world's ±1e6 m")),
+        BeforeValidator(_float_validator(**bounds)),
+    ]
+
+
+_Extent = Length(ge=geometry.MIN_VERTEX_DISTANCE, hint=": Box2D cannot build shapes thinner than 5 mm")
 Size = Annotated[tuple[_Extent, _Extent], BeforeValidator(_pair_checker("a size [width, height]"))]
 
 
@@ -336,14 +351,14 @@ class RobotDefaults(_Model):
 
 class Grid(_Model):
     center: Point
-    spacing: Num(gt=0)
+    spacing: Length(gt=0)
     columns: Int(ge=1)
 
 
 class RandomStart(_Model):
     center: Point
-    size: Annotated[tuple[Num(gt=0), Num(gt=0)], BeforeValidator(_pair_checker("a size [width, height]"))]
-    min_separation: Num(ge=0)
+    size: Annotated[tuple[Length(gt=0), Length(gt=0)], BeforeValidator(_pair_checker("a size [width, height]"))]
+    min_separation: Length(ge=0)
 
 
 class Start(_OneOf):
@@ -353,7 +368,7 @@ class Start(_OneOf):
     grid: Optional[Grid] = None
     positions: Optional[list[Point]] = None
     random: Optional[RandomStart] = None
-    jitter: Num(ge=0) = 0.0
+    jitter: Length(ge=0) = 0.0
 
 
 ROBOT_KEYS = ("radius", "max_speed", "vision_radius", "rays")
@@ -374,7 +389,7 @@ class Group(_Model):
 
 class Circle(_Model):
     center: Point
-    radius: Num(gt=0)
+    radius: Length(gt=0)
 
 
 class Box(_Model):
@@ -957,6 +972,8 @@ def _check_float32_shapes(s: Scenario, specs: list[dict], src: str) -> None:
         else:
             pieces = geometry.wall_segment_boxes(spec["points"], spec["thickness"])
         for piece in pieces:
+            if not np.all(np.abs(piece) < COORDINATE_LIMIT):
+                continue  # the engine refuses these itself: "point ... is beyond ±1e6 m"
             problem = geometry.polygon_problem(np.asarray(piece, dtype=np.float32).astype(np.float64))
             if problem:
                 i = spec["index"]
