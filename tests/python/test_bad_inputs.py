@@ -164,6 +164,11 @@ BAD_FILES = [
     ("count-negative", {("groups", 0, "count"): -3}, "groups[0].count", "must be >= 1 (got -3)"),
     ("circle-radius-zero", {("obstacles", 0, "circle", "radius"): 0}, "obstacles[0].circle.radius", "must be > 0"),
     ("wall-thickness-negative", wall([[10, 5], [12, 5]], -0.2), "obstacles[0].wall.thickness", "must be >="),
+    # lengths larger than the world (they only overflowed the geometry checks)
+    ("box-larger-than-the-world", {("obstacles",): [{"box": {"center": [10, 5], "size": [Y("3.0e+6"), 1]}}]},
+     "obstacles[0].box.size[0]", "must be <= 2e+06 (got 3000000.0): lengths must fit in the world's ±1e6 m"),
+    ("circle-radius-1e300", {("obstacles", 0, "circle", "radius"): Y("1.0e+300")}, "obstacles[0].circle.radius",
+     "must be <= 2e+06 (got 1e+300)"),
     ("controller-value-negative", {("controller",): {"d_formation": -4}}, "controller.d_formation",
      "must be >= 0 m (got -4)"),
     ("rays-too-few", {("robot", "rays"): 2}, "robot.rays", "must be >= 3 (got 2)"),
@@ -240,7 +245,7 @@ BAD_TEXTS = [
 
 # Files the loader passes but the engine refuses when the world is built (validate builds it).
 ENGINE_REFUSED = [
-    ("box-corner-beyond-1e6", {("obstacles",): [{"box": {"center": [10, 5], "size": [Y("3.0e+6"), 1]}}]},
+    ("box-corner-beyond-1e6", {("obstacles",): [{"box": {"center": [Y("9.0e+5"), 5], "size": [Y("3.0e+5"), 1]}}]},
      "obstacles[0]", "beyond ±1e6 m"),
     ("circle-centre-at-1e6", {("obstacles", 0, "circle", "center"): [Y("1.0e+6"), 0]}, "obstacles[0]",
      "beyond ±1e6 m"),

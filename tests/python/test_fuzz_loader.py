@@ -41,6 +41,16 @@ from swarmnav import _core
 from swarmnav.runner import build_world
 from swarmnav.scenario import ScenarioError, load_scenario
 
+# When a test fails, Hypothesis's pytest plugin imports this module (and libcst) to suggest a
+# patch; libcst's import warns, and filterwarnings = error then turns the report of a real
+# failure into an INTERNALERROR that hides the failing example. Import it now, quietly.
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", DeprecationWarning)
+    try:
+        import hypothesis.extra._patching  # noqa: F401
+    except ImportError:  # libcst not installed: the plugin then skips the patch
+        pass
+
 # --- profiles ----------------------------------------------------------------------------------
 
 _COMMON = dict(deadline=None, print_blob=True,
