@@ -392,7 +392,7 @@ def test_missing_file_is_a_clean_error(tmp_path, capsys):
 
 @pytest.mark.parametrize("command", ["validate", "run"])
 def test_real_process_exit_code_and_one_line(tmp_path, command):
-    """Through the installed entry point, in a process of its own: exit 2 and one line."""
+    """``python -m swarmnav`` in a process of its own: exit 2, one line on stderr, nothing else."""
     path = _write(tmp_path, "bad", render({("world", "dt"): Y("1e-2")}))
     out = tmp_path / "out"
     extra = ["--out", str(out)] if command == "run" else []
