@@ -268,6 +268,7 @@ int main(int argc, char** argv) {
     if (o.target_only) world.setController(std::make_shared<TargetController>());
     else world.setController(std::make_shared<PaperController>());
 
+    const std::uint64_t recording_estimate = world.recordingBytes(o.warmup + o.steps);
     using Clock = std::chrono::steady_clock;
     const auto w0 = Clock::now();
     world.step(o.warmup);
@@ -341,12 +342,13 @@ int main(int argc, char** argv) {
           "\"ns_per_robot_step\": %.6g, \"cpu_seconds\": %.6f, \"robot_steps_per_cpu_second\": %.6g, "
           "\"phase_shares\": {\"sense\": %.4f, \"decide\": %.4f, \"commit\": %.4f, \"monitor\": %.4f}, "
           "\"neighbours_per_robot\": %.4f, \"ray_hits_per_robot\": %.4f, \"collisions\": {\"robot_robot\": %d, "
-          "\"robot_obstacle\": %d}, \"recording_bytes\": %llu",
+          "\"robot_obstacle\": %d}, \"recording_bytes_estimate\": %llu, \"recorded_bytes\": %llu",
           o.robots, o.steps, o.warmup, world.threadCount(), o.rays, o.spacing, o.density, world.obstacleCount(),
           static_cast<unsigned long long>(o.seed), o.bodies ? "true" : "false", o.record, wall, setup, rate, ms,
           1e9 / rate, cpu, static_cast<double>(o.robots) * o.steps / cpu, sense / phases, decide / phases, commit / phases, monitor / phases, neighbours / samples,
           hits / samples, out.robot_robot_collisions, out.robot_obstacle_collisions,
-          static_cast<unsigned long long>(world.recordingBytes(0)));
+          static_cast<unsigned long long>(recording_estimate),
+          static_cast<unsigned long long>(world.recordedBytes()));
       if (o.hash)
         std::printf(", \"state_hash\": \"%016llx\", \"trajectory_hash\": \"%016llx\"",
                     static_cast<unsigned long long>(state_hash), static_cast<unsigned long long>(traj_hash));
@@ -364,6 +366,9 @@ int main(int argc, char** argv) {
       std::printf("  per robot             %.2f neighbours, %.2f ray hits\n", neighbours / samples, hits / samples);
       std::printf("  collisions            %d robot-robot, %d robot-obstacle\n", out.robot_robot_collisions,
                   out.robot_obstacle_collisions);
+      if (o.record > 0)
+        std::printf("  recording             %.1f MB (recordingBytes said %.1f MB before the run)\n",
+                    world.recordedBytes() / 1e6, recording_estimate / 1e6);
       if (o.hash)
         std::printf("  hash                  state %016llx  trajectory %016llx\n",
                     static_cast<unsigned long long>(state_hash), static_cast<unsigned long long>(traj_hash));
