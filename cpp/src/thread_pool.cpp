@@ -21,11 +21,11 @@ bool spinFor(F&& done, int micros) {
   for (int k = 0;; ++k) {
     if (done()) return true;
     SWARMNAV_PAUSE();
-    if ((k & 63) == 63 && Clock::now() > until) return done();
+    if ((k & 15) == 15 && Clock::now() > until) return done();
   }
 }
 
-constexpr int kSpinMicros = 100;
+constexpr int kSpinMicros = 200;
 
 }  // namespace
 
@@ -43,10 +43,14 @@ ThreadPool::~ThreadPool() {
   for (auto& w : workers_) w.join();
 }
 
-void ThreadPool::runChunks() {
+void ThreadPool::runChunks(std::uint64_t gen) {
+  std::uint64_t s = state_.load(std::memory_order_acquire);
   for (;;) {
-    const std::int64_t begin = next_.fetch_add(chunk_);
-    if (begin >= n_) return;
+    if (generationOf(s) != gen) return;                // a later loop: not ours
+    const std::uint64_t next = s & kMask, count = (s >> kCountBits) & kMask;
+    if (next >= count) return;                         // all claimed
+    if (!state_.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+    const std::int64_t begin = static_cast<std::int64_t>(next) * chunk_;
     const std::int64_t end = std::min(n_, begin + chunk_);
     try {
       (*body_)(begin, end);
@@ -57,26 +61,28 @@ void ThreadPool::runChunks() {
         error_begin_ = begin;
       }
     }
+    if (completed_.fetch_add(1, std::memory_order_acq_rel) + 1 == chunks_) {
+      std::lock_guard<std::mutex> lock(mutex_);  // the caller may be about to sleep: no lost wake-up
+      done_.notify_all();
+    }
+    s = state_.load(std::memory_order_acquire);
   }
 }
 
 void ThreadPool::workerLoop() {
   std::uint64_t seen = 0;
   for (;;) {
-    // A new phase usually follows within microseconds: spin first, then sleep.
-    spinFor([&] { return stop_.load(std::memory_order_relaxed) || generation_.load(std::memory_order_acquire) != seen; },
-            kSpinMicros);
-    {
+    auto fresh = [&] { return stop_.load(std::memory_order_relaxed) || generationOf(state_.load(std::memory_order_acquire)) != seen; };
+    // A new loop usually follows within microseconds: spin first, then sleep.
+    if (!spinFor(fresh, kSpinMicros)) {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stop_.load() || generation_.load() != seen; });
-      if (stop_.load()) return;
-      seen = generation_.load();
+      sleepers_.fetch_add(1);
+      wake_.wait(lock, fresh);
+      sleepers_.fetch_sub(1);
     }
-    runChunks();
-    if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      std::lock_guard<std::mutex> lock(mutex_);  // the caller may be about to wait: no lost wake-up
-      done_.notify_one();
-    }
+    if (stop_.load()) return;
+    seen = generationOf(state_.load(std::memory_order_acquire));
+    runChunks(seen);
   }
 }
 
@@ -89,21 +95,25 @@ void ThreadPool::parallelFor(std::int64_t n, const std::function<void(std::int64
     body(0, n);
     return;
   }
-  body_ = &body;
-  n_ = n;
   // Several chunks per thread balance uneven robots (crowds, walls) without tiny tasks.
   chunk_ = std::max<std::int64_t>(grain, n / (static_cast<std::int64_t>(size()) * 8));
-  next_.store(0);
-  {
+  chunk_ = std::max<std::int64_t>(chunk_, (n + static_cast<std::int64_t>(kMask) - 1) / static_cast<std::int64_t>(kMask));
+  body_ = &body;
+  n_ = n;
+  chunks_ = (n + chunk_ - 1) / chunk_;
+  completed_.store(0, std::memory_order_relaxed);
+  const std::uint64_t gen = (generationOf(state_.load()) + 1) & ((std::uint64_t{1} << 24) - 1);
+  // seq_cst: a worker about to sleep either sees this loop or is counted in sleepers_ below.
+  state_.store((gen << (2 * kCountBits)) | (static_cast<std::uint64_t>(chunks_) << kCountBits));
+  if (sleepers_.load() > 0) {
     std::lock_guard<std::mutex> lock(mutex_);
-    busy_.store(static_cast<int>(workers_.size()));
-    generation_.fetch_add(1, std::memory_order_release);
+    wake_.notify_all();
   }
-  wake_.notify_all();
-  runChunks();
-  if (!spinFor([&] { return busy_.load(std::memory_order_acquire) == 0; }, kSpinMicros)) {
+  runChunks(gen);
+  auto finished = [&] { return completed_.load(std::memory_order_acquire) == chunks_; };
+  if (!spinFor(finished, kSpinMicros)) {
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [&] { return busy_.load() == 0; });
+    done_.wait(lock, finished);
   }
   body_ = nullptr;
   if (error_) std::rethrow_exception(error_);

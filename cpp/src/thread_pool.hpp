@@ -1,9 +1,13 @@
 #pragma once
-// A fixed-size pool for data-parallel loops over robots. Work is split into chunks taken from an
-// atomic counter; each index is computed by exactly one thread with no shared writes, so the
+// A fixed-size pool for data-parallel loops over robots. Work is split into chunks claimed from
+// an atomic counter; each index is computed by exactly one thread with no shared writes, so the
 // result never depends on the number of threads or on who took which chunk.
-// Waiting threads spin briefly before they sleep: a step has several short parallel phases, and
-// a condition-variable wake-up costs more than a small phase.
+//
+// The caller works too, and a loop ends when its chunks are done, not when every worker has
+// checked in: a worker the host has not scheduled yet (a busy machine) delays nothing, and if it
+// wakes late it finds the loop's chunks gone (claims carry the loop's generation) and goes back
+// to waiting. Waiting threads spin briefly before they sleep: a step has several short parallel
+// phases, and a condition-variable wake-up costs more than a small phase.
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -32,19 +36,28 @@ class ThreadPool {
                    std::int64_t grain = 32);
 
  private:
+  // The loop in progress, packed in one word: generation (24 bits), chunk count (20 bits) and the
+  // next unclaimed chunk (20 bits). A claim succeeds only for the current generation.
+  static constexpr int kCountBits = 20;
+  static constexpr std::uint64_t kMask = (std::uint64_t{1} << kCountBits) - 1;
+  static std::uint64_t generationOf(std::uint64_t s) { return s >> (2 * kCountBits); }
+
   void workerLoop();
-  void runChunks();
+  /// Claims and runs chunks of generation `gen` until none is left.
+  void runChunks(std::uint64_t gen);
 
   std::vector<std::thread> workers_;
+  std::atomic<std::uint64_t> state_{0};
+  std::atomic<std::int64_t> completed_{0};  // chunks of the current loop done
+  std::atomic<bool> stop_{false};
+  std::atomic<int> sleepers_{0};
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  std::atomic<std::uint64_t> generation_{0};
-  std::atomic<int> busy_{0};
-  std::atomic<bool> stop_{false};
 
+  // The current loop's parameters: written before its generation is published, read only after
+  // a successful claim of that generation.
   const std::function<void(std::int64_t, std::int64_t)>* body_ = nullptr;
-  std::int64_t n_ = 0, chunk_ = 1;
-  std::atomic<std::int64_t> next_{0};
+  std::int64_t n_ = 0, chunk_ = 1, chunks_ = 0;
   std::mutex error_mutex_;
   std::exception_ptr error_;
   std::int64_t error_begin_ = 0;
