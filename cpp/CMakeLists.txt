@@ -24,5 +24,4 @@ target_link_libraries(swarmnav_core PUBLIC Eigen3::Eigen Threads::Threads PRIVAT
 if(SWARMNAV_BUILD_BENCH)
   add_executable(swarm_bench bench/swarm_bench.cpp)
   target_link_libraries(swarm_bench PRIVATE swarmnav_core)
-  target_compile_definitions(swarm_bench PRIVATE SWARM_BENCH_HAS_FLOAT32=1)
 endif()

@@ -248,9 +248,7 @@ int main(int argc, char** argv) {
     def.record_every = o.record;
     def.robot_bodies = o.bodies;
     def.introspection = o.introspection;
-#ifdef SWARM_BENCH_HAS_FLOAT32
     def.record_float32 = o.float32;
-#endif
     World world(def);
     for (const auto& box : scene.boxes) world.addObstacle(box);
     for (const Vec2& q : scene.starts) {
@@ -305,10 +303,8 @@ int main(int argc, char** argv) {
       state_hash = fnv(state_hash, world.velocities(), sizeof(double) * 2 * o.robots);
       const auto& f = world.framePositions();
       traj_hash = fnv(traj_hash, f.data(), f.size() * sizeof(double));
-#ifdef SWARM_BENCH_HAS_FLOAT32
       const auto& f32 = world.framePositionsF32();
       traj_hash = fnv(traj_hash, f32.data(), f32.size() * sizeof(float));
-#endif
       traj_hash = fnv(traj_hash, world.frameEvents().data(), world.frameEvents().size());
       for (const auto* v : {&world.frameWeights(), &world.frameTerms(), &world.frameForces()})
         traj_hash = fnv(traj_hash, v->data(), v->size() * sizeof(float));
