@@ -53,7 +53,7 @@ const char* kTermNames[kTermCount] = {"target", "group", "obstacle", "damping"};
 /// Robots per Box2D world of the kinematic mirror. Kinematic bodies never interact (no contacts),
 /// so splitting them over several worlds changes no body; small worlds keep each broad-phase tree
 /// small (cheap proxy moves) and step in parallel.
-constexpr int kMirrorShard = 256;
+constexpr int kMirrorShard = 128;  // 64: 2 % faster at 1e4 robots, 40 MB more at 1e5; 256: 2 % slower
 
 /// Robots sensed, then decided, then integrated as one block inside a parallel chunk: small enough
 /// that the block's perception records are still in cache when its controllers read them.
