@@ -218,6 +218,12 @@ void World::setController(std::shared_ptr<const Controller> controller) {
   impl_->controller = std::move(controller);
 }
 
+void World::freeze() {
+  if (!impl_->started) impl_->start();
+}
+
+bool World::frozen() const { return impl_->started; }
+
 void World::checkStart() const {
   const Impl& m = *impl_;
   NeighbourGrid grid;
@@ -448,8 +454,9 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
 
 void World::Impl::commit(PhaseTimes& share) {
   // The integrated state becomes the state; the old one stays behind as what this step sensed.
-  pos.swap(pos_back);
-  vel.swap(vel_back);
+  // Swap contents, not buffers: Python holds views of pos and vel, which must stay live.
+  std::swap_ranges(pos.begin(), pos.end(), pos_back.begin());
+  std::swap_ranges(vel.begin(), vel.end(), vel_back.begin());
   sensed = true;
   ++step;
   // The Box2D mirror (one task per shard) and the neighbour grid of the new state (one task)

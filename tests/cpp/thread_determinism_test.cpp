@@ -275,6 +275,22 @@ TEST(Mirror, BodiesSitWhereTheRobotsAre) {
   EXPECT_TRUE(makeWorld(scene, o)->mirrorPositions().empty());
 }
 
+TEST(State, PositionAndVelocityBuffersStayPut) {
+  // Python holds zero-copy views of positions() and velocities(): stepping (double-buffered
+  // inside) must not move them.
+  const Scene scene = paperScene();
+  RunOptions o;
+  o.threads = 2;
+  auto w = makeWorld(scene, o);
+  const double* p = w->positions();
+  const double* v = w->velocities();
+  w->step(3);
+  w->step(1);
+  EXPECT_EQ(w->positions(), p);
+  EXPECT_EQ(w->velocities(), v);
+  EXPECT_NE(p[0], scene.robots[0].position.x());  // and they show the current state
+}
+
 TEST(Recording, Float32FramesAreTheRoundedFloat64Frames) {
   const Scene scene = paperScene();
   RunOptions o;
