@@ -154,13 +154,16 @@ void register_world(py::module_& m) {
       .def("step", &stepWithSignals, py::arg("n") = 1,
            "Runs n steps with the GIL released; Ctrl-C stops it within 50 ms (KeyboardInterrupt).")
       .def_property_readonly("positions", [](py::object self) {
-        const World& w = self.cast<const World&>();
+        World& w = self.cast<World&>();
+        w.freeze();  // a view must not outlive its buffer: no robot can be added after this
         return stateView(w.positions(), w.robotCount(), self);
-      }, "Read-only N×2 view of the positions (no copy), m.")
+      }, "Read-only N×2 view of the positions (no copy), m. Taking it fixes the layout (no more add_*).")
       .def_property_readonly("velocities", [](py::object self) {
-        const World& w = self.cast<const World&>();
+        World& w = self.cast<World&>();
+        w.freeze();
         return stateView(w.velocities(), w.robotCount(), self);
-      }, "Read-only N×2 view of the velocities (no copy), m/s.")
+      }, "Read-only N×2 view of the velocities (no copy), m/s. Taking it fixes the layout.")
+      .def_property_readonly("frozen", &World::frozen, "True once the layout is fixed (first step or a state view).")
       .def_property_readonly("robot_count", &World::robotCount)
       .def_property_readonly("obstacle_count", &World::obstacleCount)
       .def_property_readonly("threads", &World::threadCount)
@@ -220,9 +223,13 @@ void register_world(py::module_& m) {
         d["force"] = copyArray(w.frameForces(), {f, n, 2});
         return d;
       }, "Per frame and robot: event index, weights (α β γ δ), terms (target, group, obstacle, damping), force.")
-      .def("recording_bytes", &World::recordingBytes, py::arg("steps"))
+      .def("recording_bytes", [](const World& w, std::int64_t steps) {
+        if (steps < 0) throw std::invalid_argument("recording_bytes: steps must be >= 0");
+        return w.recordingBytes(steps);
+      }, py::arg("steps"))
       .def("sight_pairs", [](const World& w, const Points& positions) {
         checkLength("positions", positions.rows(), w.robotCount());
+        if (!positions.allFinite()) throw std::invalid_argument("sight_pairs: positions must be finite");
         Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> copy = positions;
         const auto pairs = w.sightPairs(copy.data());
         std::vector<int> flat;

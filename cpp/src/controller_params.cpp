@@ -7,8 +7,9 @@
 namespace swarmnav {
 namespace {
 
+// Ranges are wide but finite: beyond them φ and the forces overflow to NaN within a step.
 ParamInfo number(std::string name, std::string unit, std::string description, double ControllerParams::*field,
-                 double min = 0.0, double max = 1e300) {
+                 double min = 0.0, double max = 1e4) {
   ParamInfo p;
   p.name = std::move(name);
   p.unit = std::move(unit);
@@ -27,6 +28,7 @@ ParamInfo shape(std::string name, std::string description, PhiShape ControllerPa
   p.unit = "-";
   p.description = std::move(description);
   p.min = min;
+  p.max = 1e4;
   p.get = [field, part](const ControllerParams& c) { return (c.*field).*part; };
   p.set = [field, part](ControllerParams& c, double v) { (c.*field).*part = v; };
   return p;
@@ -85,14 +87,14 @@ std::vector<ParamInfo> makeRegistry() {
   r.push_back(number("u_max", "m/s^2", "saturation of the target force (eq. 2)", &C::u_max, 0.0));
   r.push_back(shape("group_a", "phi shape a of the group term (eq. 4)", &C::group_phi, &PhiShape::a, 0.0));
   r.push_back(shape("group_b", "phi shape b of the group term (eq. 4)", &C::group_phi, &PhiShape::b, 0.0));
-  r.push_back(shape("group_c", "phi shape c of the group term (eq. 4)", &C::group_phi, &PhiShape::c, -1e300));
+  r.push_back(shape("group_c", "phi shape c of the group term (eq. 4)", &C::group_phi, &PhiShape::c, -1e4));
   r.push_back(number("d_formation", "m", "desired distance between neighbours (eq. 3)", &C::d_formation, 0.0));
   r.push_back(number("c1", "1/s", "velocity matching gain (eq. 3)", &C::c1, 0.0));
   r.push_back(choice("group_law", "force from phi: signed phi (default), phi' (Olfati-Saber), literal phi",
                      &C::group_law, {"signed", "derivative", "literal"}));
   r.push_back(shape("obstacle_a", "phi shape a of F_p", &C::obstacle_phi, &PhiShape::a, 0.0));
   r.push_back(shape("obstacle_b", "phi shape b of F_p", &C::obstacle_phi, &PhiShape::b, 0.0));
-  r.push_back(shape("obstacle_c", "phi shape c of F_p", &C::obstacle_phi, &PhiShape::c, -1e300));
+  r.push_back(shape("obstacle_c", "phi shape c of F_p", &C::obstacle_phi, &PhiShape::c, -1e4));
   r.push_back(number("obstacle_safe_distance", "m", "F_p acts when the surface is closer than this to the robot centre",
                      &C::obstacle_safe_distance, 0.0));
   r.push_back(number("perp_gain", "m/s^2", "magnitude of F_perp at close range", &C::perp_gain));

@@ -170,7 +170,7 @@ BAD_FILES = [
     ("circle-radius-1e300", {("obstacles", 0, "circle", "radius"): Y("1.0e+300")}, "obstacles[0].circle.radius",
      "must be <= 2e+06 (got 1e+300)"),
     ("controller-value-negative", {("controller",): {"d_formation": -4}}, "controller.d_formation",
-     "must be >= 0 m (got -4)"),
+     "must be within [0, 10000] m (got -4)"),
     ("rays-too-few", {("robot", "rays"): 2}, "robot.rays", "must be >= 3 (got 2)"),
     ("threads-beyond-the-engine", {("world", "threads"): 5000}, "world.threads", "must be <= 1024"),
     ("record-every-beyond-int32", {("world", "record_every"): 2**40}, "world.record_every", "must be <="),

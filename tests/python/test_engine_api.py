@@ -276,27 +276,21 @@ OVERFLOW = {"name": "overflow", "world": {"duration": 2},
             "controller": {"group_c": 1.0e300}}  # fmt: skip
 
 
-def test_nan_guard_names_robot_step_and_term():
-    s = parse_scenario(OVERFLOW)
-    world = build_world(s, threads=1)
-    with pytest.raises(RuntimeError) as info:
-        world.step(10)
-    message = str(info.value)
-    assert message.startswith("robot 0 at step 1: the force is not finite")
-    assert "term 'group'" in message
-    assert world.step_count == 0  # the bad step was not committed
-    assert np.isfinite(world.positions).all() and np.isfinite(world.velocities).all()
-    with pytest.raises(RuntimeError, match=r"robot 0 at step 1: .*term 'group'"):
-        swarmnav.run(s, progress=False)
+# Parameters so large that φ overflowed to NaN within a step used to reach the engine, whose guard
+# then stopped the run (robot, step, term: tests/cpp/validation_test.cpp NanGuard.*). Every
+# parameter now has a finite range, so such values are refused before anything runs.
+def test_overflowing_parameters_are_refused_before_the_run():
+    with pytest.raises(swarmnav.ScenarioError) as info:
+        parse_scenario(OVERFLOW)
+    assert info.value.path == ("controller", "group_c")
+    assert "must be within" in info.value.reason
 
 
-def test_nan_guard_through_the_cli_is_exit_1_in_one_line(tmp_path, capsys):
+def test_overflowing_parameters_through_the_cli_are_exit_2_in_one_line(tmp_path, capsys):
     path = tmp_path / "overflow.yaml"
     path.write_text(yaml.safe_dump(OVERFLOW))  # not json.dumps: YAML 1.1 reads its 1e+300 as text
     out = tmp_path / "out"
-    assert cli.main(["run", str(path), "--out", str(out), "--quiet", "--no-plot"]) == cli.EXIT_FAILED
-    captured = capsys.readouterr()
-    assert captured.err.splitlines() == [
-        "swarmnav: run failed: robot 0 at step 1: the force is not finite (term 'group' = (nan, nan)) at position (0, 0)"
-    ]
-    assert not (out / "metrics.json").exists()  # no result that looks like a finished run
+    assert cli.main(["run", str(path), "--out", str(out), "--quiet", "--no-plot"]) == cli.EXIT_INVALID
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and "controller.group_c" in lines[0], lines
+    assert not out.exists()

@@ -85,6 +85,11 @@ class World {
   /// Checks that robots start apart from each other and from obstacles.
   /// @throws std::invalid_argument naming the first overlapping pair.
   void checkStart() const;
+  /// Fixes the layout now, as the first step would: afterwards no robot or obstacle can be added,
+  /// so positions() and velocities() keep their address for the world's lifetime.
+  void freeze();
+  /// True once the layout is fixed (by freeze() or the first step).
+  bool frozen() const;
 
   /// Runs up to n steps; before each step calls keep_going (if given) and stops when it returns false.
   /// @return the number of steps run. @throws std::runtime_error when a force or state turns non-finite.
