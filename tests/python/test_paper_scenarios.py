@@ -53,3 +53,15 @@ def test_random_traps_never_collide_and_mostly_succeed(family):
     assert all(m["collisions"] == {"robot_robot": 0, "robot_obstacle": 0} for m in results), results
     arrived = sum(m["arrived"] for m in results) / sum(m["robots"] for m in results)
     assert arrived >= 0.9, f"{family}: only {arrived:.0%} of robots arrived"
+
+
+def test_docs_list_every_controller_parameter():
+    # docs/controller.md is the reference: it must not fall behind the engine's registry.
+    from swarmnav import _core
+
+    text = (SCENARIOS.parent / "docs" / "controller.md").read_text()
+    missing = [p["name"] for p in _core.controller_parameters()
+               if p["name"].split("_")[0] not in ("alpha", "beta", "gamma", "delta") and f"`{p['name']}`" not in text]
+    assert not missing, f"docs/controller.md lacks {missing}: run python scripts/params_table.py"
+    for event in _core.controller_event_names():
+        assert f"`{event}`" in text
