@@ -78,6 +78,17 @@ class ObstacleWorld {
   template <class F>
   void castRing(const Around& a, const Vec2* dirs, int rays, F&& hit) const;
 
+  /// atan2 within 2e-6 rad (a minimax polynomial; checked against std::atan2 in the tests).
+  static double fastAtan2(double y, double x) {
+    const double ax = std::abs(x), ay = std::abs(y);
+    const double a = std::min(ax, ay) / std::max(ax, ay), s = a * a;
+    double r = (((((-0.01172120 * s + 0.05265332) * s - 0.11643287) * s + 0.19354346) * s - 0.33262347) * s +
+                0.99997726) * a;
+    if (ay > ax) r = M_PI_2 - r;
+    if (x < 0) r = M_PI - r;
+    return y < 0 ? -r : r;
+  }
+
   /// Slack for comparing double geometry with Box2D's float geometry: far larger than float
   /// rounding at the given coordinate magnitude (relative 6e-8), so that every test stays conservative.
   static double slack(double magnitude) { return 1e-4 + 4e-6 * magnitude; }
@@ -176,8 +187,11 @@ void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hi
       for (int r = 0; r < rays; ++r) tryRay(n, r);
       continue;
     }
-    // The rays within the circle's angular extent, widened by one ray either side for rounding.
-    const double centre = std::atan2(n.vy, n.vx), half = std::asin(n.reach / d);
+    // The rays within the circle's angular extent: the centre's direction (to 2e-6 rad) give or
+    // take asin(reach/d) ≤ x/√(1−x²), widened by 1e-4 rad and one ray either side; the exact
+    // test then runs on each candidate.
+    const double x = n.reach / d;
+    const double centre = fastAtan2(n.vy, n.vx), half = x / std::sqrt(1 - x * x) + 1e-4;
     const int k0 = static_cast<int>(std::floor((centre - half) / step)) - 1;
     const int k1 = static_cast<int>(std::ceil((centre + half) / step)) + 1;
     if (k1 - k0 + 1 >= rays) {

@@ -382,6 +382,24 @@ TEST(NeighbourGrid, DenseAndHashedLayoutsVisitTheSameRobotsInTheSameOrder) {
   }
 }
 
+TEST(ObstacleIndex, FastAtan2IsWithin2e6Radians) {
+  // castRing picks candidate rays by this angle, widened by 1e-4 rad and a ray: the error must stay far below.
+  Rng rng{3};
+  double worst = 0;
+  for (int k = 0; k < 200000; ++k) {
+    double x = rng.uniform(-1, 1), y = rng.uniform(-1, 1);
+    if (k % 7 == 0) x *= 1e-7;
+    if (k % 11 == 0) y *= 1e-7;
+    double e = std::abs(ObstacleWorld::fastAtan2(y, x) - std::atan2(y, x));
+    worst = std::max(worst, std::min(e, 2 * M_PI - e));
+  }
+  for (int k = 0; k <= 100000; ++k) {
+    const double a = k / 1e5;
+    worst = std::max(worst, std::abs(ObstacleWorld::fastAtan2(a, 1.0) - std::atan(a)));
+  }
+  EXPECT_LT(worst, 2e-6);
+}
+
 namespace {
 
 struct Collect : b2QueryCallback {
