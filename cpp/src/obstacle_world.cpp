@@ -107,27 +107,34 @@ void ObstacleWorld::buildIndex(double cell) const {
   // Each piece goes into every cell whose 3×3 block its box overlaps: its own cells, dilated by one.
   struct Keyed {
     std::uint32_t bucket;
-    Entry entry;
+    std::int64_t cx, cy;
+    int piece;
   };
   std::vector<Keyed> keyed;
   keyed.reserve(count);
   for (int k = 0; k < n; ++k) {
     const Piece& p = pieces_[k];
     for (std::int64_t y = cellOf(p.lo_y) - 1; y <= cellOf(p.hi_y) + 1; ++y)
-      for (std::int64_t x = cellOf(p.lo_x) - 1; x <= cellOf(p.hi_x) + 1; ++x)
-        keyed.push_back({bucket(x, y), Entry{x, y, k}});
+      for (std::int64_t x = cellOf(p.lo_x) - 1; x <= cellOf(p.hi_x) + 1; ++x) keyed.push_back({bucket(x, y), x, y, k});
   }
   std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
     if (a.bucket != b.bucket) return a.bucket < b.bucket;
-    if (a.entry.cx != b.entry.cx) return a.entry.cx < b.entry.cx;
-    if (a.entry.cy != b.entry.cy) return a.entry.cy < b.entry.cy;
-    return a.entry.piece < b.entry.piece;
+    if (a.cx != b.cx) return a.cx < b.cx;
+    if (a.cy != b.cy) return a.cy < b.cy;
+    return a.piece < b.piece;
   });
+  items_.clear();
+  runs_.clear();
   start_.assign(buckets + 1, 0);
-  entries_.resize(keyed.size());
   for (std::size_t e = 0; e < keyed.size(); ++e) {
-    entries_[e] = keyed[e].entry;
-    ++start_[keyed[e].bucket + 1];
+    const Keyed& k = keyed[e];
+    const Piece& p = pieces_[k.piece];
+    if (e == 0 || k.bucket != keyed[e - 1].bucket || k.cx != keyed[e - 1].cx || k.cy != keyed[e - 1].cy) {
+      runs_.push_back({k.cx, k.cy, static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e)});
+      ++start_[k.bucket + 1];
+    }
+    items_.push_back({p.cx, p.cy, p.radius, p.fixture, k.piece});
+    runs_.back().end = static_cast<std::uint32_t>(e + 1);
   }
   for (std::uint64_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
   indexed_.store(true, std::memory_order_release);
@@ -138,14 +145,16 @@ bool ObstacleWorld::forEachCandidate(const Vec2& c, double r, F&& f) const {
   const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
   auto cellList = [&](std::int64_t x, std::int64_t y, auto&& g) {
     const std::uint32_t b = bucket(x, y);
-    for (std::uint32_t e = start_[b]; e < start_[b + 1]; ++e) {
-      const Entry& en = entries_[e];
-      if (en.cx == x && en.cy == y) g(en.piece);
+    for (std::uint32_t run = start_[b]; run < start_[b + 1]; ++run) {
+      const CellRun& cr = runs_[run];
+      if (cr.cx != x || cr.cy != y) continue;  // another cell in this bucket
+      for (std::uint32_t e = cr.begin; e < cr.end; ++e) g(items_[e]);
+      return;
     }
   };
   if (r + m <= cell_) {
     // The square lies inside the 3×3 cells around c's cell: that cell's list holds every candidate.
-    cellList(cellOf(c.x()), cellOf(c.y()), [&](int k) { f(k, pieces_[k]); });
+    cellList(cellOf(c.x()), cellOf(c.y()), f);
     return true;
   }
   // A larger square: lists of cells three apart tile it; a piece can come from several of them.
@@ -153,12 +162,12 @@ bool ObstacleWorld::forEachCandidate(const Vec2& c, double r, F&& f) const {
   const std::int64_t cx1 = cellOf(x1), cy1 = cellOf(y1);
   for (std::int64_t y = cellOf(y0) + 1;; y += 3) {
     for (std::int64_t x = cellOf(x0) + 1;; x += 3) {
-      cellList(x, y, [&](int k) {
-        const Piece& p = pieces_[k];
+      cellList(x, y, [&](const Item& it) {
+        const Piece& p = pieces_[it.piece];
         // Keep it from the first list that has it only: the one whose 3×3 block holds max(lo, x0).
         const std::int64_t fx = cellOf(std::max(p.lo_x, x0)), fy = cellOf(std::max(p.lo_y, y0));
         if (fx < x - 1 || fx > x + 1 || fy < y - 1 || fy > y + 1) return;
-        f(k, p);
+        f(it);
       });
       if (x + 1 >= cx1) break;
     }
@@ -175,8 +184,8 @@ void ObstacleWorld::gather(const Vec2& c, double r, std::vector<int>& out) const
   b2AABB box;
   box.lowerBound = toB2(Vec2(c.x() - r, c.y() - r));
   box.upperBound = toB2(Vec2(c.x() + r, c.y() + r));
-  const bool sorted = forEachCandidate(c, r, [&](int k, const Piece& p) {
-    if (b2TestOverlap(p.fat, box)) out.push_back(k);
+  const bool sorted = forEachCandidate(c, r, [&](const Item& it) {
+    if (b2TestOverlap(pieces_[it.piece].fat, box)) out.push_back(it.piece);
   });
   if (!sorted) std::sort(out.begin(), out.end());
 }
@@ -186,9 +195,9 @@ void ObstacleWorld::gatherDisk(const Vec2& c, double r, std::vector<int>& out) c
   if (fixtures_.empty()) return;
   ensureIndex();
   const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
-  const bool sorted = forEachCandidate(c, r, [&](int k, const Piece& p) {
-    const double dx = p.cx - c.x(), dy = p.cy - c.y(), reach = p.radius + r + m;
-    if (dx * dx + dy * dy <= reach * reach) out.push_back(k);
+  const bool sorted = forEachCandidate(c, r, [&](const Item& it) {
+    const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + r + m;
+    if (dx * dx + dy * dy <= reach * reach) out.push_back(it.piece);
   });
   if (!sorted) std::sort(out.begin(), out.end());
 }
@@ -205,19 +214,19 @@ void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
   ensureIndex();
   const double base = std::abs(c.x()) + std::abs(c.y()) + length;
   const double m = slack(base);
-  forEachCandidate(c, length, [&](int, const Piece& p) {
-    const double dx = p.cx - c.x(), dy = p.cy - c.y(), reach = p.radius + length + m;
-    if (dx * dx + dy * dy <= reach * reach) out.items.push_back({dx, dy, p.radius + slack(base + p.radius), p.fixture});
-  });
-  // forEachCandidate reports in ascending order for a reach within a cell; else restore it.
-  if (length + m > cell_) {
-    std::vector<int> order;
-    gatherDisk(c, length, order);
-    out.items.clear();
-    for (int k : order) {
-      const Piece& p = pieces_[k];
-      out.items.push_back({p.cx - c.x(), p.cy - c.y(), p.radius + slack(base + p.radius), p.fixture});
-    }
+  if (length + m <= cell_) {  // one cell list, already in ascending piece order
+    forEachCandidate(c, length, [&](const Item& it) {
+      const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + length + m;
+      if (dx * dx + dy * dy <= reach * reach)
+        out.items.push_back({dx, dy, it.radius + slack(base + it.radius), it.fixture});
+    });
+    return;
+  }
+  std::vector<int> order;
+  gatherDisk(c, length, order);
+  for (int k : order) {
+    const Piece& p = pieces_[k];
+    out.items.push_back({p.cx - c.x(), p.cy - c.y(), p.radius + slack(base + p.radius), p.fixture});
   }
 }
 

@@ -104,7 +104,7 @@ class ObstacleWorld {
 
   void ensureIndex() const;
   void buildIndex(double cell) const;
-  /// Calls f(piece, Piece) for every piece whose fat AABB may overlap the square of half-size r
+  /// Calls f(const Item&) for every piece whose fat AABB may overlap the square of half-size r
   /// around c (a superset, each piece once, in ascending order when r + slack ≤ the cell size).
   /// Returns false when the candidates came unsorted (large r: caller sorts).
   template <class F>
@@ -130,14 +130,20 @@ class ObstacleWorld {
   mutable std::uint64_t mask_ = 0;
   mutable std::vector<Piece> pieces_;
   // Cell (x, y) lists every piece whose fat AABB overlaps the 3×3 cells around it, so that one
-  // lookup answers any query of reach up to a cell. Entries sort by bucket, cell, then piece:
-  // a cell's list is one contiguous, ascending run.
-  struct Entry {
-    std::int64_t cx, cy;
+  // lookup answers any query of reach up to a cell. A cell's list is one contiguous run of items,
+  // in ascending piece order, each carrying what the sensing tests read (no second lookup).
+  struct Item {
+    double cx, cy, radius;  // the piece's bounding circle
+    const b2Fixture* fixture;
     int piece;
   };
-  mutable std::vector<std::uint32_t> start_;  // bucket → first entry (CSR)
-  mutable std::vector<Entry> entries_;
+  struct CellRun {
+    std::int64_t cx, cy;
+    std::uint32_t begin, end;  // items of the cell
+  };
+  mutable std::vector<std::uint32_t> start_;  // hash bucket → first run (CSR)
+  mutable std::vector<CellRun> runs_;
+  mutable std::vector<Item> items_;
 };
 
 template <class F>
