@@ -63,7 +63,7 @@ def main():
         return statistics.median(d["robot_steps_per_second"] for d in results[c])
 
     print("| mirror | N | threads | steps | robot-steps/s (median) | min–max | ms/step | ns/robot-step | "
-          "sense / decide / commit / monitor | neighbours | ray hits | vs 1 thread |")
+          "sense / decide / commit / monitor | neighbours | ray hits | vs 1 thread (paired) |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|")
     for c in configs:
         n, t, b = c
@@ -71,7 +71,12 @@ def main():
         rates = [x["robot_steps_per_second"] for x in results[c]]
         s = d["phase_shares"]
         one = (n, 1, b)
-        speedup = f"{med(c) / med(one):.2f}×" if one in results and t != 1 else ""
+        speedup = ""
+        if one in results and t != 1:
+            # Paired: the k-th run of each thread count ran back to back, so their ratio sees
+            # the same host; the median of those ratios is steadier than a ratio of medians.
+            pairs = [x["robot_steps_per_second"] / y["robot_steps_per_second"] for x, y in zip(results[c], results[one])]
+            speedup = f"{statistics.median(pairs):.2f}× ({min(pairs):.2f}–{max(pairs):.2f})"
         print(f"| {'on' if b else 'off'} | {n:,} | {t} | {d['steps']} | {med(c):.3g} | {min(rates):.3g}–{max(rates):.3g} | "
               f"{d['ms_per_step']:.3g} | {1e9 / med(c):.0f} | "
               f"{100 * s['sense']:.0f} / {100 * s['decide']:.0f} / {100 * s['commit']:.0f} / {100 * s['monitor']:.0f} % | "
