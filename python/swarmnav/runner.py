@@ -9,9 +9,7 @@ import numpy as np
 
 from ._engine import core
 from .result import Result, compose_metrics
-from .scenario import Scenario, ScenarioError
-
-CONTROLLER_KINDS = ("paper", "potential_field", "target_only")
+from .scenario import CONTROLLER_KINDS, Scenario, ScenarioError
 
 
 def controller_config(scenario: Scenario) -> tuple[str, dict]:

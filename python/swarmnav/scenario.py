@@ -854,8 +854,8 @@ def _controller_parameters() -> dict | None:
     if listing is None:
         return None
     table = {p["name"]: p for p in listing()}
-    # Not an engine parameter: which controller to build (runner.CONTROLLER_KINDS).
-    table["kind"] = {"name": "kind", "kind": "choice", "choices": ["paper", "potential_field", "target_only"]}
+    # Not an engine parameter: which controller to build.
+    table["kind"] = {"name": "kind", "kind": "choice", "choices": list(CONTROLLER_KINDS)}
     return table
 
 
