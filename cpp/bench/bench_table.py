@@ -15,10 +15,32 @@ import json
 import statistics
 import subprocess
 import sys
+import time
 
 # Steps per run: each run lasts at least about a second on this class of machine (2 cores),
 # except N = 1e5, where fewer steps are enough (and memory, not time, is the point).
 STEPS = {100: 15000, 1000: 1500, 10000: 150, 100000: 20}
+
+
+def idle_fraction(seconds=1.0):
+    """Share of the host's CPU time that was idle over the next `seconds` (from /proc/stat)."""
+    def sample():
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+        return v[3] + v[4], sum(v)  # idle + iowait, total
+    i0, t0 = sample()
+    time.sleep(seconds)
+    i1, t1 = sample()
+    return (i1 - i0) / max(1, t1 - t0)
+
+
+def wait_for_quiet(threshold, patience):
+    """Waits until the host has been at least `threshold` idle over one second (at most `patience` s)."""
+    start = time.time()
+    while time.time() - start < patience:
+        if idle_fraction() >= threshold:
+            return True
+    return False
 
 
 def run(bench, n, threads, bodies, seed):
@@ -38,14 +60,21 @@ def main():
     ap.add_argument("--bodies", choices=["on", "off", "both"], default="both")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--raw", help="append every run's JSON here")
+    ap.add_argument("--quiet", type=float, default=0.0,
+                    help="before each run, wait until the host was this idle over a second (0.9: other "
+                         "jobs share the machine); 0 = do not wait")
+    ap.add_argument("--patience", type=float, default=600, help="longest wait for a quiet host, s")
     a = ap.parse_args()
     bodies = {"on": [True], "off": [False], "both": [True, False]}[a.bodies]
     configs = [(n, t, b) for b in bodies for n in a.robots for t in a.threads]
     results = {c: [] for c in configs}
     commands = {}
     raw = open(a.raw, "a") if a.raw else None
+    noisy = 0
     for k in range(a.runs):
         for c in configs:
+            if a.quiet > 0 and not wait_for_quiet(a.quiet, a.patience):
+                noisy += 1
             cmd, d = run(a.bench, *c, a.seed)
             commands[c] = cmd
             results[c].append(d)
@@ -86,6 +115,9 @@ def main():
         if (1000, 1, b) in results and (100000, 1, b) in results:
             ratio = med((1000, 1, b)) / med((100000, 1, b))
             print(f"- mirror {'on' if b else 'off'}: per-robot cost at N = 100,000 / at N = 1,000 (1 thread): {ratio:.2f}")
+    if a.quiet > 0:
+        print(f"- each run started once the host had been ≥ {100 * a.quiet:.0f} % idle for a second"
+              + (f" ({noisy} runs started without, after {a.patience:.0f} s of waiting)" if noisy else ""))
     print()
     print("Commands (each run K times):")
     print()
