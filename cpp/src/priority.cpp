@@ -1,5 +1,7 @@
 #include "swarmnav/priority.hpp"
 
+#include <algorithm>
+
 #include "swarmnav/obstacle_behaviour.hpp"
 
 namespace swarmnav {
