@@ -133,7 +133,7 @@ void ObstacleWorld::buildIndex(double cell) const {
       runs_.push_back({k.cx, k.cy, static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e)});
       ++start_[k.bucket + 1];
     }
-    items_.push_back({p.cx, p.cy, p.radius, p.fixture, k.piece});
+    items_.push_back({p.cx, p.cy, p.radius, p.lo_x, p.lo_y, p.hi_x, p.hi_y, p.fixture, k.piece});
     runs_.back().end = static_cast<std::uint32_t>(e + 1);
   }
   for (std::uint64_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
@@ -218,7 +218,8 @@ void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
     forEachCandidate(c, length, [&](const Item& it) {
       const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + length + m;
       if (dx * dx + dy * dy <= reach * reach)
-        out.items.push_back({dx, dy, it.radius + slack(base + it.radius), it.fixture});
+        out.items.push_back({dx, dy, it.radius + slack(base + it.radius), it.lo_x - c.x() - m, it.lo_y - c.y() - m,
+                             it.hi_x - c.x() + m, it.hi_y - c.y() + m, it.fixture});
     });
     return;
   }
@@ -226,7 +227,8 @@ void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
   gatherDisk(c, length, order);
   for (int k : order) {
     const Piece& p = pieces_[k];
-    out.items.push_back({p.cx - c.x(), p.cy - c.y(), p.radius + slack(base + p.radius), p.fixture});
+    out.items.push_back({p.cx - c.x(), p.cy - c.y(), p.radius + slack(base + p.radius), p.lo_x - c.x() - m,
+                         p.lo_y - c.y() - m, p.hi_x - c.x() + m, p.hi_y - c.y() + m, p.fixture});
   }
 }
 
@@ -244,6 +246,7 @@ bool ObstacleWorld::blocked(const Around& a, const Vec2& to, double distance) co
     if (along < -n.reach * len || along > len2 + n.reach * len) continue;
     const double across = n.vx * dy - n.vy * dx;
     if (!(across * across <= n.reach * n.reach * len2 || len2 == 0.0)) continue;
+    if (!n.boxMayMeet(dx, dy)) continue;
     b2RayCastOutput hit;
     if (n.fixture->RayCast(&hit, in, 0)) return true;
   }

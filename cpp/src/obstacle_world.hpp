@@ -56,7 +56,16 @@ class ObstacleWorld {
     struct Item {
       double vx, vy;  // bounding-circle centre relative to the origin
       double reach;   // bounding-circle radius plus slack
+      double lx, ly, hx, hy;  // Box2D's fat AABB relative to the origin, grown by the slack
       const b2Fixture* fixture;
+      /// Whether the segment origin→e can meet the box (separating axes x, y and the segment's
+      /// normal): false only when it surely cannot. Cuts long thin pieces, whose circle is loose.
+      bool boxMayMeet(double ex, double ey) const {
+        if (std::max(0.0, ex) < lx || std::min(0.0, ex) > hx || std::max(0.0, ey) < ly || std::min(0.0, ey) > hy)
+          return false;
+        const double c0 = ex * ly - ey * lx, c1 = ex * ly - ey * hx, c2 = ex * hy - ey * lx, c3 = ex * hy - ey * hx;
+        return !((c0 > 0 && c1 > 0 && c2 > 0 && c3 > 0) || (c0 < 0 && c1 < 0 && c2 < 0 && c3 < 0));
+      }
     };
     Vec2 origin{0.0, 0.0};
     double length = 0.0;       // the longest segment the items may be tested with
@@ -134,6 +143,7 @@ class ObstacleWorld {
   // in ascending piece order, each carrying what the sensing tests read (no second lookup).
   struct Item {
     double cx, cy, radius;  // the piece's bounding circle
+    double lo_x, lo_y, hi_x, hi_y;  // Box2D's fat AABB
     const b2Fixture* fixture;
     int piece;
   };
@@ -176,6 +186,7 @@ void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hi
     if (along < -n.reach || along > length + n.reach) return;
     const double across = n.vx * dy - n.vy * dx;
     if (std::abs(across) > n.reach) return;  // Box2D would report no hit: skipping changes nothing
+    if (!n.boxMayMeet(dx * length, dy * length)) return;
     const Vec2 to = from + dirs[r] * length;  // the ray's end, computed as the caller would
     in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
     in.maxFraction = clip[r];
