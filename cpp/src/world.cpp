@@ -73,6 +73,13 @@ struct Scratch {
   std::vector<Vec2> candidate_positions;
 };
 
+/// This thread's scratch, kept across steps (its buffers stay allocated: no allocation per step).
+/// Only ever used by one chunk at a time on its thread; it holds nothing between uses.
+Scratch& threadScratch() {
+  thread_local Scratch s;
+  return s;
+}
+
 }  // namespace
 
 struct World::Impl {
@@ -394,7 +401,7 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
     pool.parallelFor(
         nblocks,
         [&](std::int64_t b, std::int64_t e) {
-          Scratch s;
+          Scratch& s = threadScratch();
           std::int64_t ns[4] = {0, 0, 0, 0};
           int bad = INT_MAX;
           for (std::int64_t blk = b; blk < e; ++blk) {
@@ -568,7 +575,7 @@ void World::Impl::monitorAll() {
   pool.parallelFor(
       static_cast<std::int64_t>(blocks.size()),
       [&](std::int64_t b, std::int64_t e) {
-        Scratch s;
+        Scratch& s = threadScratch();
         for (std::int64_t blk = b; blk < e; ++blk) monitorBlock(blk, s);
       },
       1);
