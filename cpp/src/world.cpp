@@ -4,7 +4,7 @@
 //
 // Sense, decide and integration run fused in one parallel loop: robot i is sensed, decided and
 // integrated into the back buffer of the state while every other robot still reads the front
-// one (the snapshot of the step's start); then the buffers swap. Nothing a robot's perception
+// one (the snapshot of the step's start); then the two swap contents. Nothing a robot's perception
 // reads is written during that loop, so the result is the same as three separate loops, in any
 // order and on any number of threads.
 #include "swarmnav/world.hpp"
@@ -99,6 +99,7 @@ struct World::Impl {
   std::vector<b2Body*> bodies;
 
   // Sense buffers, one per robot, reused every step (capacity stays allocated).
+  // (pos_back/vel_back and these hold the last step's perception after a commit: perceptionOf.)
   std::vector<std::vector<NeighbourReading>> neighbours;
   std::vector<std::vector<ObstacleReading>> readings;
   std::map<int, std::vector<Vec2>> ray_tables;  // ray count → unit directions
@@ -391,6 +392,7 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
   std::atomic<std::int64_t> monitor_ns{0}, sense_ns{0}, decide_ns{0}, commit_ns{0};
   std::atomic<int> first_bad{INT_MAX};
   const std::int64_t nblocks = static_cast<std::int64_t>(blocks.size());
+  sensed = false;  // the back buffer is being overwritten: until commit, perceptionOf re-senses
   if (monitor_first) {
     for (auto& blk : blocks) blk.monitored = false;
     monitor_bound_rr = outcome.min_clearance_robot_robot;
