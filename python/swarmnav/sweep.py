@@ -670,13 +670,15 @@ def _run_local(tasks: Sequence[dict], workers: int, emit, stop: _Stop, fn=run_ta
 
 def _run_dask(tasks: Sequence[dict], client, emit, stop: _Stop, fn=run_task) -> None:
     """Sends the runs to a Dask distributed cluster, a window at a time; a killed worker's runs
-    are rerun by the scheduler, and each finished future is read exactly once."""
+    are rerun by the scheduler (or resubmitted here when their result was lost with it), and
+    each finished future is read exactly once."""
     queue = collections.deque(tasks)
     tag = hashlib.sha1(f"{os.getpid()}-{time.time()}".encode()).hexdigest()[:8]
     submitted = itertools.count()
     nthreads = sum(client.nthreads().values()) or 1
     window = max(8, 4 * nthreads)
     inflight: dict = {}
+    resubmitted: collections.Counter = collections.Counter()  # by id(task): reruns after a loss
     wake = threading.Event()  # set from the client's thread when any future finishes
     try:
         while queue or inflight:
@@ -700,6 +702,11 @@ def _run_dask(tasks: Sequence[dict], client, emit, stop: _Stop, fn=run_task) -> 
                 exc = future.exception() if future.status == "error" else None
                 if exc is not None and type(exc).__name__ == "KilledWorker":
                     emit(task, _crashed(task, f"the run killed every worker that tried it ({exc})"))
+                elif future.status in ("lost", "cancelled") and resubmitted[id(task)] < 3:
+                    # A worker died holding the finished result (or the scheduler dropped the
+                    # key): the run is pure in its spec, so run it again under a new key.
+                    resubmitted[id(task)] += 1
+                    queue.appendleft(task)
                 else:
                     raise SweepAborted(f"the Dask cluster failed a run ({future.status}): {exc!r}")
             if stop.requested:  # the finished ones are in; drop the rest
