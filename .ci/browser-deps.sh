@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Installs what the picture tests need, so that none of them is skipped in CI:
-#   - Debian's `chromium` and Playwright for Python, for tests/python/test_replay_browser.py
+#   - Debian's `chromium` and Playwright for Python, for tests/python/pictures/test_replay_browser.py
 #     (Playwright drives the Debian browser through executable_path; its own browser
 #     download is never used);
-#   - Debian's `ffmpeg`, for the MP4 animation test in tests/python/test_pictures.py.
+#   - Debian's `ffmpeg`, for the MP4 animation test in tests/python/pictures/test_pictures.py.
 # Safe to run again: whatever is already there is left alone.
 # After it, run pytest with SWARMNAV_REQUIRE_BROWSER=1 so a missing browser fails, not skips.
 set -euo pipefail

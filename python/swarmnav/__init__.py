@@ -10,18 +10,24 @@ Python sets scenarios up, runs them, and analyses and plots the results.
 >>> r.metrics["arrived"], r.positions.shape                             # doctest: +SKIP
 (9, (..., 9, 2))
 """
+import sys as _sys
+
 from ._engine import core as _core  # noqa: F401  (fails early, with build instructions)
+from .engine import build_world, run
 from .result import Result, load_run
-from .runner import build_world, run
-from .scenario import ScenarioError, load_scenario, parse_scenario
+from .scenario import ScenarioError, load_scenario, parse_scenario, traps
+
+# ``swarmnav.traps`` (the random trap families) lives in the scenario room; the old name stays
+# importable (``import swarmnav.traps``, ``from swarmnav.traps import scenario``).
+_sys.modules[__name__ + ".traps"] = traps
 
 
 def sweep(spec, out, client=None, **options):
-    """Runs a parameter sweep (see ``swarmnav.sweep.sweep``); returns the run table (pandas).
+    """Runs a parameter sweep (see ``swarmnav.sweeps.sweep``); returns the run table (pandas).
 
     >>> swarmnav.sweep("studies/benchmark-paper.yaml", out="runs/bench")   # doctest: +SKIP
     """
-    from .sweep import sweep as _sweep
+    from .sweeps import sweep as _sweep
 
     return _sweep(spec, out=out, client=client, **options)
 

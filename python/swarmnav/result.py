@@ -14,6 +14,7 @@ import numpy as np
 
 from . import atomic
 from .scenario import Scenario, parse_scenario
+from .world import build_world
 
 TERM_NAMES = ("target", "group", "obstacle", "damping")
 
@@ -48,7 +49,6 @@ class Result:
     def sight_pairs(self, frame: int) -> np.ndarray:
         """Pairs (i, j) of robots that saw each other at a recorded frame (K×2 int array)."""
         if self._sight_world is None:
-            from .runner import build_world
             self._sight_world = build_world(self.scenario, threads=1, record_every=0)
         return self._sight_world.sight_pairs(np.ascontiguousarray(self.positions[frame]))
 
@@ -95,43 +95,3 @@ def load_run(run_dir) -> Result:
     return Result(scenario=scenario, metrics=metrics, times=traj["times"], positions=traj["positions"],
                   velocities=traj.get("velocities"), arrival_step=traj["arrival_step"],
                   collisions=traj["collisions"], introspection=intro)
-
-
-def _rounded(x: Optional[float], digits: int = 4) -> Optional[float]:
-    return None if x is None else round(float(x), digits)
-
-
-def compose_metrics(scenario: Scenario, world, wall_time: float, interrupted: bool) -> dict:
-    """The metrics.json dictionary (SPEC section 7 keys, plus per-group counts and run facts)."""
-    o = world.outcome
-    dt = scenario.world.dt
-    arrival = world.arrival_steps
-    arrived = arrival >= 0
-    times = arrival[arrived] * dt
-    robots = world.robot_count
-    table = scenario.robot_table()
-    groups = []
-    for g, group in enumerate(scenario.groups):
-        mine = table.group == g
-        groups.append({"name": group.name, "robots": int(mine.sum()), "arrived": int((arrived & mine).sum())})
-    collisions = {"robot_robot": int(o["robot_robot"]), "robot_obstacle": int(o["robot_obstacle"])}
-    from .runner import controller_config
-    return {
-        "scenario": scenario.name,
-        "robots": robots,
-        "arrived": int(arrived.sum()),
-        "success": bool(arrived.all() and collisions["robot_robot"] == 0 and collisions["robot_obstacle"] == 0),
-        "collisions": collisions,
-        "time_to_goal": {"mean": _rounded(times.mean()) if times.size else None,
-                         "max": _rounded(times.max()) if times.size else None},
-        "min_clearance": {"robot_robot": _rounded(o["min_clearance_robot_robot"]),
-                          "robot_obstacle": _rounded(o["min_clearance_robot_obstacle"])},
-        "steps": int(world.step_count),
-        "sim_time": _rounded(world.step_count * dt),
-        "wall_time": _rounded(wall_time),
-        "interrupted": interrupted,
-        "seed": scenario.world.seed,
-        "threads": world.threads,
-        "controller": controller_config(scenario)[0],
-        "groups": groups,
-    }

@@ -1,0 +1,188 @@
+"""The ``swarmnav sweep`` and ``swarmnav study`` commands (registered by cli.py).
+
+Exit codes as in cli.py: 0 done, 1 the executor failed (rows kept), 2 bad input,
+130 interrupted by Ctrl-C (every finished row kept; finish with ``--resume``).
+"""
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from typing import Optional
+
+from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, UsageError
+
+
+def _say(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of processes (got {text!r})") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (got {value}; 0 runs in this process)")
+    return value
+
+
+def _seeds(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number (got {text!r})") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1 (got {value})")
+    return value
+
+
+def connect(address: str):
+    """A ``distributed.Client`` for an existing scheduler; UsageError when there is none to reach."""
+    try:
+        import distributed
+    except ImportError:
+        raise UsageError("--scheduler needs Dask distributed: pip install 'swarmnav[dask]'") from None
+    if "://" not in address:
+        raise UsageError(f"--scheduler takes an address like tcp://HOST:PORT (got {address!r})")
+    try:
+        return distributed.Client(address, timeout="10s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise UsageError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+
+
+def _executor(args) -> tuple:
+    client = connect(args.scheduler) if args.scheduler else None
+    where = (f"on the Dask cluster at {args.scheduler}" if client is not None
+             else "in this process" if args.workers == 0
+             else f"on {args.workers or 'all'} local worker process(es)")
+    return client, where
+
+
+def _progress(args) -> Optional[bool]:
+    return False if args.quiet else None  # None: a bar only on a terminal
+
+
+def _executor_argv(args) -> list:
+    if args.scheduler:
+        return ["--scheduler", args.scheduler]
+    return [] if args.workers is None else ["--workers", str(args.workers)]
+
+
+def _resume_hint(argv: list) -> str:
+    return " ".join(shlex.quote(a) for a in ["swarmnav", *argv, *([] if "--resume" in argv else ["--resume"])])
+
+
+def cmd_sweep(args) -> int:
+    from ..sweeps import SweepAborted, SweepInterrupted, load_spec, run_sweep
+
+    spec = load_spec(args.spec)
+    client, where = _executor(args)
+    argv = ["sweep", args.spec, "--out", args.out] + _executor_argv(args)
+    runs = len(spec.scenarios) * len(spec.variants) * len(spec.seeds)
+    for values in spec.grid.values():
+        runs *= len(values)
+    if not args.quiet:
+        _say(f"sweep {spec.name}: {runs} runs {where}, into {args.out}")
+    try:
+        outcome = run_sweep(spec, args.out, workers=args.workers, client=client, resume=args.resume,
+                            progress=_progress(args), say=_say)
+    except SweepInterrupted as exc:
+        _say(f"swarmnav: {exc}; finish with: {_resume_hint(argv)}")
+        return EXIT_INTERRUPTED
+    except SweepAborted as exc:
+        _say(f"swarmnav: sweep stopped: {exc}; the finished rows are kept, finish with: {_resume_hint(argv)}")
+        return EXIT_FAILED
+    finally:
+        if client is not None:
+            client.close()
+    _report(outcome, list(spec.grid), args.out, args.quiet)
+    return EXIT_OK
+
+
+def _warn_engines(outcome) -> None:
+    if len(outcome.engines) > 1:
+        _say(f"swarmnav: warning: the rows come from {len(outcome.engines)} different builds of the engine "
+             f"({', '.join(outcome.engines)}; the journal's engine field says which): was it rebuilt mid-sweep?")
+
+
+def _report(outcome, grid_keys, out, quiet: bool) -> None:
+    from ..sweeps import summary_markdown
+
+    if not quiet:
+        print(summary_markdown(outcome.summary, grid_keys), end="")
+    bad = sum(s["invalid"] + s["diverged"] + s["error"] for s in outcome.summary)
+    _warn_engines(outcome)
+    print(f"{outcome.planned} runs ({outcome.ran} run now, {outcome.reused} from the journal) in "
+          f"{outcome.elapsed:.1f} s{f'; {bad} not ok (see the status and message columns)' if bad else ''}; "
+          f"wrote {out}/results.parquet, results.csv, summary.csv, summary.md")
+    if outcome.overhead is not None and outcome.ran:
+        print(f"engine time {outcome.engine_time:.1f} s over {outcome.workers} worker(s): the sweep took "
+              f"{100 * outcome.overhead:+.0f} % over engine time / workers")
+
+
+def cmd_study(args) -> int:
+    from ..sweeps import run_study
+    from ..sweeps import SweepAborted, SweepInterrupted
+
+    client, where = _executor(args)
+    argv = (["study", "--spec", args.spec, "--out", args.out] + (["--seeds", str(args.seeds)] if args.seeds else [])
+            + (["--docs", args.docs] if args.docs != "docs" else []) + _executor_argv(args))
+    try:
+        study = run_study(args.spec, args.out, seeds=args.seeds, workers=args.workers, client=client,
+                          docs=args.docs, resume=args.resume, progress=_progress(args),
+                          say=None if args.quiet else _say, where=where)
+    except SweepInterrupted as exc:
+        _say(f"swarmnav: {exc}; finish with: {_resume_hint(argv)}")
+        return EXIT_INTERRUPTED
+    except SweepAborted as exc:
+        _say(f"swarmnav: study stopped: {exc}; finish with: {_resume_hint(argv)}")
+        return EXIT_FAILED
+    finally:
+        if client is not None:
+            client.close()
+    _warn_engines(study.outcome)
+    if not args.quiet:
+        print(study.markdown, end="")
+    print(f"{study.outcome.planned} runs in {study.outcome.elapsed:.1f} s; wrote "
+          + ", ".join(str(p) for p in study.written))
+    return EXIT_OK
+
+
+def _add_executor(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=_workers, default=None, metavar="N",
+                   help="local worker processes, one engine thread each (default: the number of cores; "
+                        "0: run in this process)")
+    g.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="send the runs to this Dask distributed scheduler instead (pip install 'swarmnav[dask]')")
+    p.add_argument("--resume", action="store_true",
+                   help="keep the finished rows in --out and run only the missing ones")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary table")
+
+
+def register(subparsers) -> None:
+    """Adds ``sweep`` and ``study`` to the ``swarmnav`` command line."""
+    p = subparsers.add_parser(
+        "sweep", help="run many seeds x parameter values; rows in DIR/results.parquet and results.csv",
+        description="Run every (scenario, variant, grid point, seed) of a sweep spec on a local process "
+                    "pool or a Dask cluster. Rows are journalled in DIR/rows.jsonl as they finish; "
+                    "Ctrl-C keeps them and --resume runs only the missing ones.")
+    p.add_argument("spec", metavar="SWEEP.yaml", help="the sweep spec (see docs/experiments.md)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    _add_executor(p)
+    p.set_defaults(func=cmd_sweep)
+
+    p = subparsers.add_parser(
+        "study", help="the paper-claims study: success rates of the method and its ablations, table and chart",
+        description="Run the study spec (default studies/paper-claims.yaml), then write its table and "
+                    "bar chart into the docs.")
+    p.add_argument("--spec", default="studies/paper-claims.yaml", metavar="STUDY.yaml",
+                   help="the study's sweep spec (default: studies/paper-claims.yaml)")
+    p.add_argument("--seeds", type=_seeds, default=None, metavar="N", help="seeds 0..N-1 instead of the spec's")
+    p.add_argument("--out", default="runs/study", metavar="DIR", help="the sweep's folder (default: runs/study)")
+    p.add_argument("--docs", default="docs", metavar="DIR",
+                   help="where the chart (DIR/study/NAME.png) and table go; DIR/experiments.md is updated "
+                        "between its study markers (default: docs)")
+    _add_executor(p)
+    p.set_defaults(func=cmd_study)

@@ -1,0 +1,117 @@
+"""Runs a scenario in the engine and composes its metrics: the one place where a run happens.
+
+``build_world`` (a scenario as an engine world) lives in ``swarmnav.world``; it is re-exported here.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Optional
+
+import numpy as np
+
+from .result import Result
+from .scenario import Scenario
+from .world import build_world, controller_config, make_controller
+
+__all__ = ["build_world", "compose_metrics", "controller_config", "make_controller", "run"]
+
+
+def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: bool = False,
+        progress: Optional[bool] = None, stop_when_arrived: bool = True,
+        duration: Optional[float] = None) -> Result:
+    """Runs a scenario to its duration (or until every robot has arrived) and returns the result.
+
+    ``progress``: a progress bar on stderr (None: only when the run lasts more than 2 s).
+    On Ctrl-C the KeyboardInterrupt carries the partial result as ``exc.result``
+    (metrics marked ``"interrupted": true``).
+
+    >>> import swarmnav
+    >>> s = swarmnav.load_scenario("scenarios/open-field.yaml")       # doctest: +SKIP
+    >>> swarmnav.run(s).metrics["success"]                              # doctest: +SKIP
+    True
+    """
+    world = build_world(scenario, threads=threads, introspection=introspection)
+    sim_duration = scenario.world.duration if duration is None else duration
+    total = int(math.floor(sim_duration / scenario.world.dt + 1e-9))
+    chunk = max(1, min(total // 100 or 1, 500))
+    bar = None
+    if progress is not False:
+        from tqdm import tqdm
+        bar = tqdm(total=total, unit="step", desc=scenario.name, leave=False,
+                   delay=0 if progress else 2.0, disable=None if progress is None else False)
+    started = time.perf_counter()
+    done = 0
+    interrupted = False
+    try:
+        while done < total:
+            ran = world.step(min(chunk, total - done))
+            done += ran
+            if bar is not None:
+                bar.update(ran)
+            if stop_when_arrived and (world.arrival_steps >= 0).all():
+                break
+    except KeyboardInterrupt as exc:
+        interrupted = True
+        exc.result = _collect(scenario, world, time.perf_counter() - started, interrupted, introspection)
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    return _collect(scenario, world, time.perf_counter() - started, interrupted, introspection)
+
+
+def _collect(scenario: Scenario, world, wall_time: float, interrupted: bool, introspection: bool) -> Result:
+    intro = world.frame_introspection() if introspection else None
+    if intro is not None:
+        intro["event_names"] = np.array(world.event_names)
+    velocities = world.frame_velocities()
+    return Result(
+        scenario=scenario,
+        metrics=compose_metrics(scenario, world, wall_time, interrupted),
+        times=world.frame_times(),
+        positions=world.frame_positions(),
+        velocities=velocities if velocities.size else None,
+        arrival_step=world.arrival_steps,
+        collisions=world.collisions,
+        introspection=intro,
+    )
+
+
+def _rounded(x: Optional[float], digits: int = 4) -> Optional[float]:
+    return None if x is None else round(float(x), digits)
+
+
+def compose_metrics(scenario: Scenario, world, wall_time: float, interrupted: bool) -> dict:
+    """The metrics.json dictionary (SPEC section 7 keys, plus per-group counts and run facts)."""
+    o = world.outcome
+    dt = scenario.world.dt
+    arrival = world.arrival_steps
+    arrived = arrival >= 0
+    times = arrival[arrived] * dt
+    robots = world.robot_count
+    table = scenario.robot_table()
+    groups = []
+    for g, group in enumerate(scenario.groups):
+        mine = table.group == g
+        groups.append({"name": group.name, "robots": int(mine.sum()), "arrived": int((arrived & mine).sum())})
+    collisions = {"robot_robot": int(o["robot_robot"]), "robot_obstacle": int(o["robot_obstacle"])}
+    return {
+        "scenario": scenario.name,
+        "robots": robots,
+        "arrived": int(arrived.sum()),
+        "success": bool(arrived.all() and collisions["robot_robot"] == 0 and collisions["robot_obstacle"] == 0),
+        "collisions": collisions,
+        "time_to_goal": {"mean": _rounded(times.mean()) if times.size else None,
+                         "max": _rounded(times.max()) if times.size else None},
+        "min_clearance": {"robot_robot": _rounded(o["min_clearance_robot_robot"]),
+                          "robot_obstacle": _rounded(o["min_clearance_robot_obstacle"])},
+        "steps": int(world.step_count),
+        "sim_time": _rounded(world.step_count * dt),
+        "wall_time": _rounded(wall_time),
+        "interrupted": interrupted,
+        "seed": scenario.world.seed,
+        "threads": world.threads,
+        "controller": controller_config(scenario)[0],
+        "groups": groups,
+    }

@@ -1,0 +1,85 @@
+"""The ``controller:`` section: its kind and each parameter, checked against the engine's table."""
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Any
+
+from .errors import ScenarioError, show, type_word
+
+#: ``controller.kind`` picks the controller; every other controller key is a parameter.
+CONTROLLER_KINDS = ("paper", "potential_field", "target_only")
+
+
+def controller_parameters() -> dict | None:
+    """The engine's parameter table by name, or None while the engine is not built."""
+    try:
+        from swarmnav import _core
+    except ImportError:
+        return None
+    listing = getattr(_core, "controller_parameters", None)
+    if listing is None:
+        return None
+    table = {p["name"]: p for p in listing()}
+    # Not an engine parameter: which controller to build.
+    table["kind"] = {"name": "kind", "kind": "choice", "choices": list(CONTROLLER_KINDS)}
+    return table
+
+
+def checked_controller(controller: dict, src: str) -> dict:
+    """The controller section: ``kind`` always, the parameters against the engine's table
+    when there is one (without an engine the engine checks them when the run starts)."""
+    kind = controller.get("kind", CONTROLLER_KINDS[0])
+    if kind not in CONTROLLER_KINDS:
+        close = difflib.get_close_matches(str(kind), CONTROLLER_KINDS, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        reason = f"must be one of {', '.join(CONTROLLER_KINDS)}; got {show(kind)}{hint}"
+        raise ScenarioError(src, ("controller", "kind"), reason)
+    params = controller_parameters()
+    if params is None:
+        return dict(controller)
+    out = {}
+    for key, value in controller.items():
+        path = ("controller", key)
+        if key == "kind":
+            out[key] = value
+            continue
+        if key not in params:
+            close = difflib.get_close_matches(key, list(params), n=3, cutoff=0.6)
+            hint = f"did you mean {' or '.join(map(repr, close))}?" if close else f"known: {', '.join(sorted(params))}"
+            raise ScenarioError(src, path, f"unknown controller parameter {key!r}; {hint}")
+        reason = _controller_value_problem(params[key], value)
+        if reason:
+            raise ScenarioError(src, path, reason)
+        # Floats stay floats even when written as ints, for to_dict() and the engine.
+        out[key] = float(value) if params[key]["kind"] == "float" else value
+    return out
+
+
+def _controller_value_problem(param: dict, value: Any) -> str | None:
+    kind = param["kind"]
+    if kind == "bool":
+        return None if isinstance(value, bool) else f"expected true or false, got {type_word(value)}"
+    if kind == "choice":
+        choices = list(param.get("choices") or [])
+        if isinstance(value, str) and value in choices:
+            return None
+        close = difflib.get_close_matches(str(value), choices, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        return f"must be one of {', '.join(choices)}; got {show(value)}{hint}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"expected a number, got {type_word(value)}"
+    if not math.isfinite(value):
+        return f"must be a finite number (got {show(value)})"
+    # The engine marks an open end with a huge bound (1e300) rather than infinity.
+    lo, hi = param.get("min"), param.get("max")
+    lo = None if lo is None or lo <= -1e300 else lo
+    hi = None if hi is None or hi >= 1e300 else hi
+    unit = f" {param['unit']}" if param.get("unit") and param["unit"] != "-" else ""
+    if lo is not None and hi is not None and not lo <= value <= hi:
+        return f"must be within [{lo:g}, {hi:g}]{unit} (got {show(value)})"
+    if lo is not None and value < lo:
+        return f"must be >= {lo:g}{unit} (got {show(value)})"
+    if hi is not None and value > hi:
+        return f"must be <= {hi:g}{unit} (got {show(value)})"
+    return None

@@ -1,0 +1,16 @@
+"""The limits a scenario must respect: the engine's numeric ranges and the file format's version."""
+from __future__ import annotations
+
+SCHEMA_VERSION = 1
+#: Coordinates beyond this (m) are rejected: the engine's Box2D works in float32.
+COORDINATE_LIMIT = 1.0e6
+#: C++ takes integers as 64-bit at most.
+INT_LIMIT = 2**63 - 1
+#: The engine counts steps in a 32-bit int.
+MAX_STEPS = 2**31 - 1
+#: The engine's thread pool takes at most this many threads.
+MAX_THREADS = 1024
+#: Shapes closer than this (m) touch rather than overlap (absorbs rounding in layouts).
+OVERLAP_TOLERANCE = 1e-9
+#: Bytes per robot per recorded frame: position and velocity, 2 x float64 each.
+BYTES_PER_ROBOT_FRAME = 2 * 8 * 2

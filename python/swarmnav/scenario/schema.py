@@ -1,0 +1,325 @@
+"""The scenario schema (pydantic models, SPEC section 6), and pydantic's errors as ScenarioErrors."""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from typing import Annotated, Any, ClassVar, Optional
+
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_serializer, model_validator
+
+from . import geometry
+from .errors import ScenarioError, fail, type_word
+from .fields import Bool, ControllerValue, Extent, Int, Length, Name, Num, Point, Size, Text, check_version, pair_checker
+from .limits import MAX_STEPS, MAX_THREADS, SCHEMA_VERSION
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class _OneOf(_Model):
+    """A mapping holding exactly one of the optional fields named in ``KINDS``."""
+
+    KINDS: ClassVar[tuple[str, ...]] = ()
+    WHAT: ClassVar[str] = ""
+
+    @model_validator(mode="after")
+    def _exactly_one(self):
+        given = [k for k in self.KINDS if getattr(self, k) is not None]
+        if len(given) != 1:
+            got = ", ".join(given) if given else "none"
+            raise fail(f"{self.WHAT} needs exactly one of {', '.join(self.KINDS)} (got {got})")
+        return self
+
+    @model_serializer(mode="wrap")
+    def _dump_chosen(self, handler) -> dict:
+        # Serialise only the alternative that was chosen, not the others as nulls.
+        return {k: v for k, v in handler(self).items() if not (k in self.KINDS and v is None)}
+
+    @property
+    def kind(self) -> str:
+        """The name of the alternative that was given."""
+        return next(k for k in self.KINDS if getattr(self, k) is not None)
+
+
+class World(_Model):
+    dt: Num(gt=0) = 0.03
+    duration: Num(gt=0) = 120.0
+    seed: Int(ge=0) = 0
+    threads: Optional[Int(ge=1, le=MAX_THREADS)] = None
+    record_every: Int(ge=1, le=MAX_STEPS) = 1
+    line_of_sight: Bool = True
+    max_record_bytes: Int(gt=0) = 4 * 2**30
+
+
+class RobotDefaults(_Model):
+    radius: Num(gt=0) = 0.25
+    max_speed: Num(gt=0) = 2.0
+    vision_radius: Num(gt=0) = 4.0
+    rays: Int(ge=3, le=1024) = 32
+
+
+class Grid(_Model):
+    center: Point
+    spacing: Length(gt=0)
+    columns: Int(ge=1)
+
+
+class RandomStart(_Model):
+    center: Point
+    size: Annotated[tuple[Length(gt=0), Length(gt=0)], BeforeValidator(pair_checker("a size [width, height]"))]
+    min_separation: Length(ge=0)
+
+
+class Start(_OneOf):
+    KINDS: ClassVar[tuple[str, ...]] = ("grid", "positions", "random")
+    WHAT: ClassVar[str] = "start"
+
+    grid: Optional[Grid] = None
+    positions: Optional[list[Point]] = None
+    random: Optional[RandomStart] = None
+    jitter: Length(ge=0) = 0.0
+
+
+ROBOT_KEYS = ("radius", "max_speed", "vision_radius", "rays")
+
+
+class Group(_Model):
+    name: Name
+    count: Int(ge=1)
+    target: Point
+    goal_radius: Num(gt=0) = 2.0
+    start: Start
+    # Per-group overrides of the robot defaults; parse_scenario fills them in.
+    radius: Optional[Num(gt=0)] = None
+    max_speed: Optional[Num(gt=0)] = None
+    vision_radius: Optional[Num(gt=0)] = None
+    rays: Optional[Int(ge=3, le=1024)] = None
+
+
+class Circle(_Model):
+    center: Point
+    radius: Length(gt=0)
+
+
+class Box(_Model):
+    center: Point
+    size: Size
+    angle: Num() = 0.0
+
+
+class Polygon(_Model):
+    points: list[Point]
+
+    @field_validator("points")
+    @classmethod
+    def _convex(cls, points):
+        if not 3 <= len(points) <= 8:
+            raise fail(
+                f"a polygon needs 3 to 8 points (got {len(points)}); Box2D allows at most 8, "
+                "split larger shapes into several polygons"
+            )
+        problem = geometry.polygon_problem(points)
+        if problem:
+            raise fail(problem)
+        return points
+
+
+class Wall(_Model):
+    points: list[Point]
+    thickness: Extent = 0.2
+
+    @field_validator("points")
+    @classmethod
+    def _polyline(cls, points):
+        if len(points) < 2:
+            raise fail(f"a wall needs at least 2 points (got {len(points)})")
+        for i in range(len(points) - 1):
+            gap = math.dist(points[i], points[i + 1])
+            if gap < geometry.MIN_VERTEX_DISTANCE:
+                raise fail(
+                    f"points[{i}] and points[{i + 1}] are {gap:.4g} m apart; consecutive wall "
+                    f"points must be at least {geometry.MIN_VERTEX_DISTANCE} m apart"
+                )
+        return points
+
+
+OBSTACLE_KINDS = ("circle", "box", "polygon", "wall")
+
+
+class Obstacle(_OneOf):
+    KINDS: ClassVar[tuple[str, ...]] = OBSTACLE_KINDS
+    WHAT: ClassVar[str] = "an obstacle"
+
+    circle: Optional[Circle] = None
+    box: Optional[Box] = None
+    polygon: Optional[Polygon] = None
+    wall: Optional[Wall] = None
+
+    @property
+    def shape(self) -> BaseModel:
+        return getattr(self, self.kind)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class RobotTable:
+    """Per-robot start data as numpy arrays, robots ordered group by group."""
+
+    position: np.ndarray  # (N, 2) float64
+    radius: np.ndarray  # (N,) float64
+    max_speed: np.ndarray  # (N,) float64
+    vision_radius: np.ndarray  # (N,) float64
+    rays: np.ndarray  # (N,) int64
+    group: np.ndarray  # (N,) int64: index into Scenario.groups
+    target: np.ndarray  # (N, 2) float64: the robot's group target
+    goal_radius: np.ndarray  # (N,) float64
+
+    def __len__(self) -> int:
+        return len(self.radius)
+
+    def copy(self) -> RobotTable:
+        return RobotTable(**{f.name: getattr(self, f.name).copy() for f in dataclasses.fields(self)})
+
+
+class Scenario(_Model):
+    """A validated scenario (treat as immutable). Build it with ``load_scenario``."""
+
+    name: Name
+    description: Optional[Text] = None
+    version: Annotated[int, BeforeValidator(check_version)] = SCHEMA_VERSION
+    world: World = World()
+    robot: RobotDefaults = RobotDefaults()
+    groups: list[Group]
+    obstacles: list[Obstacle] = []
+    controller: dict[Text, ControllerValue] = Field(default_factory=dict)
+
+    _source: str = PrivateAttr(default="<dict>")
+    _table: Optional[RobotTable] = PrivateAttr(default=None)
+
+    @field_validator("groups")
+    @classmethod
+    def _some_groups(cls, groups):
+        if not groups:
+            raise fail("needs at least one group of robots")
+        return groups
+
+    @property
+    def source(self) -> str:
+        """Where the scenario came from (a file path, or ``"<dict>"``)."""
+        return self._source
+
+    def robot_table(self) -> RobotTable:
+        """Start positions and per-robot parameters (a fresh copy on every call)."""
+        if self._table is None:
+            raise RuntimeError("this Scenario was not checked: build it with load_scenario or parse_scenario")
+        return self._table.copy()
+
+    def obstacle_specs(self) -> list[dict]:
+        """Obstacles in the engine's normalised form, with ``index`` = position in the file.
+
+        Boxes become 4-corner polygons and all polygons are counter-clockwise.
+        """
+        specs = []
+        for index, obstacle in enumerate(self.obstacles):
+            shape = obstacle.shape
+            if obstacle.kind == "circle":
+                spec = {"kind": "circle", "center": tuple(shape.center), "radius": shape.radius}
+            elif obstacle.kind == "wall":
+                spec = {"kind": "wall", "points": [tuple(p) for p in shape.points], "thickness": shape.thickness}
+            else:
+                corners = (
+                    geometry.box_corners(shape.center, shape.size, shape.angle)
+                    if obstacle.kind == "box"
+                    else geometry.make_ccw(shape.points)
+                )
+                spec = {"kind": "polygon", "points": [(float(x), float(y)) for x, y in corners]}
+            spec["index"] = index
+            specs.append(spec)
+        return specs
+
+    def to_dict(self) -> dict:
+        """The fully-defaulted document (JSON-serialisable); ``parse_scenario`` reads it back."""
+        return self.model_dump(mode="json")
+
+    def __eq__(self, other: object) -> bool:
+        # Equal when they describe the same scenario (the source and caches do not count).
+        return isinstance(other, Scenario) and self.to_dict() == other.to_dict()
+
+    __hash__ = None  # mutable-looking dict fields; never used as keys
+
+
+
+# --- pydantic errors -> ScenarioError ---------------------------------------------------
+
+
+def _model_at(root: type, loc: tuple) -> type | None:
+    """The model class that validates the mapping at ``loc``, if any."""
+    t: Any = root
+    for key in loc:
+        t = _unwrap(t)
+        if isinstance(key, int) and typing.get_origin(t) is list:
+            t = typing.get_args(t)[0]
+        elif isinstance(key, str) and isinstance(t, type) and issubclass(t, BaseModel) and key in t.model_fields:
+            t = t.model_fields[key].annotation
+        else:
+            return None
+    t = _unwrap(t)
+    return t if isinstance(t, type) and issubclass(t, BaseModel) else None
+
+
+_UNION_TYPES = (typing.Union, getattr(types, "UnionType", typing.Union))  # X | Y exists from 3.10
+
+
+def _unwrap(t: Any) -> Any:
+    while True:
+        origin = typing.get_origin(t)
+        if origin is Annotated:
+            t = typing.get_args(t)[0]
+        elif origin in _UNION_TYPES:
+            t = next(a for a in typing.get_args(t) if a is not type(None))
+        else:
+            return t
+
+
+def _reason(error: dict) -> str:
+    kind, value, loc = error["type"], error.get("input"), error["loc"]
+    if kind == "swarmnav":
+        return error["ctx"]["reason"]
+    if kind == "extra_forbidden":
+        model = _model_at(Scenario, loc[:-1])
+        allowed = list(model.model_fields) if model else []
+        close = difflib.get_close_matches(str(loc[-1]), allowed, n=3)
+        hint = f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+        listing = f"; allowed here: {', '.join(allowed)}" if allowed else ""
+        return f"unknown key {str(loc[-1])!r}{hint}{listing}"
+    if kind == "missing":
+        return "required key is missing"
+    if kind in ("model_type", "model_attributes_type", "dict_type"):
+        return f"expected a mapping (key: value), got {type_word(value)}"
+    if kind in ("list_type", "tuple_type"):
+        return f"expected a list, got {type_word(value)}"
+    return error["msg"]
+
+
+def from_pydantic(exc: ValidationError, source: str, overridden: list) -> ScenarioError:
+    problems = []
+    # A misspelt key also makes the right one "missing": report the unknown key first.
+    errors = sorted(exc.errors(include_url=False), key=lambda e: e["type"] != "extra_forbidden")
+    for error in errors:
+        # Drop pydantic's internal markers (e.g. '[key]' for a bad dict key) from paths.
+        path = tuple(k for k in error["loc"] if k != "[key]")
+        problems.append((path, _reason(error)))
+    (path, reason), also = problems[0], tuple(problems[1:6])
+    return blame_override(ScenarioError(source, path, reason, also), overridden)
+
+
+def blame_override(exc: ScenarioError, overridden: list) -> ScenarioError:
+    """Say which override put the bad value there, when one did."""
+    for path, text in reversed(overridden):
+        if exc.path[: len(path)] == path:
+            return ScenarioError(exc.source, exc.path, f"{exc.reason} (set by override {text!r})", exc.also)
+    return exc

@@ -1,0 +1,16 @@
+"""The sweep's errors: a bad spec or folder, an interrupt, a failed executor."""
+from __future__ import annotations
+
+from ..scenario import ScenarioError
+
+
+class SweepError(ScenarioError):
+    """A sweep spec (or output folder) that cannot run: ``"<source>: <key.path>: <reason>"``."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM) stopped the sweep; every finished row was kept. ``.table`` holds them."""
+
+
+class SweepAborted(RuntimeError):
+    """The executor failed (cluster gone, worker cannot import swarmnav); finished rows were kept."""

@@ -1,0 +1,70 @@
+"""``rows.jsonl``: the sweep's journal, one JSON line per finished run, safe against crashes."""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from .errors import SweepError
+
+JOURNAL = "rows.jsonl"
+
+
+class Journal:
+    """``rows.jsonl``: one JSON line per finished run, flushed and fsynced before the next."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self._f = None
+
+    def open(self) -> "Journal":
+        self._f = open(self.path, "a", encoding="utf-8")
+        return self
+
+    def append(self, row: dict) -> None:
+        self._f.write(json.dumps(row, allow_nan=False, separators=(",", ":")) + "\n")
+        self._f.flush()
+        os.fsync(self._f.fileno())
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+            self._f = None
+
+
+def read_journal(path: str | os.PathLike, *, repair: bool = False) -> dict:
+    """The journal's rows by key, in the order written. A torn last line (a crash while writing)
+    is dropped, and cut from the file when ``repair``; a key written twice keeps its first row."""
+    path = Path(path)
+    rows: dict = {}
+    if not path.is_file():
+        return rows
+    data = path.read_bytes()
+    good = 0
+    lines = data.split(b"\n")
+    for number, line in enumerate(lines, 1):
+        last = number == len(lines)
+        if not line.strip():
+            good += len(line) + (0 if last else 1)
+            continue
+        try:
+            row = json.loads(line)
+            if not isinstance(row, dict) or "key" not in row:
+                raise ValueError("not a row")
+        except ValueError:
+            if last or (number == len(lines) - 1 and not lines[-1]):
+                break  # the torn tail of an interrupted write
+            raise SweepError(str(path), (), f"line {number} is not a journal row; fix or delete that line") from None
+        if last:  # a complete JSON object without its newline: keep it, add the newline
+            rows.setdefault(row["key"], row)
+            good = len(data)
+            if repair:
+                with open(path, "ab") as f:
+                    f.write(b"\n")
+            return rows
+        rows.setdefault(row["key"], row)
+        good += len(line) + 1
+    if repair and good < len(data):
+        with open(path, "r+b") as f:
+            f.truncate(good)
+    return rows

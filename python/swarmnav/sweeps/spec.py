@@ -1,0 +1,264 @@
+"""The sweep spec: read a YAML file or a dict, validate it, and name every problem by its key path."""
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import glob
+import hashlib
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..scenario import ScenarioError, StrictLoader, parse_scenario, yaml_error_reason
+from .errors import SweepError
+from .tables import KEY_COLUMNS, RESULT_COLUMNS
+
+SPEC_KEYS = ("name", "description", "scenarios", "exclude", "seeds", "overrides", "grid", "variants")
+DEFAULT_VARIANT = "default"
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioEntry:
+    """One scenario file of a sweep, read once by the parent and shipped to the workers."""
+
+    name: str
+    source: str  # as the spec gave it (for messages and the run directory), never absolute
+    doc: dict
+    digest: str
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep spec. ``variants`` always has at least one entry."""
+
+    source: str
+    name: str
+    description: str
+    scenarios: tuple
+    seeds: tuple
+    overrides: dict
+    grid: dict
+    variants: dict
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "description": self.description,
+                "scenarios": [s.source for s in self.scenarios], "seeds": list(self.seeds),
+                "overrides": self.overrides, "grid": self.grid, "variants": self.variants}
+
+
+_KEY_PART = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*|\d+|\*")
+
+
+def normal_key(key: Any, source: str, where: tuple) -> str:
+    """``'groups[0].start.jitter'`` -> ``'groups.0.start.jitter'``; rejects what cannot be a key path."""
+    if not isinstance(key, str) or not key.strip():
+        raise SweepError(source, where, f"a key path must be text like controller.d_formation (got {key!r})")
+    text = re.sub(r"\[(\d+|\*)\]", r".\1", key.strip())
+    parts = text.split(".")
+    if not all(_KEY_PART.fullmatch(p) for p in parts) or not re.match(r"[A-Za-z_]", parts[0]):
+        raise SweepError(source, where, f"{key!r} is not a key path (write e.g. controller.d_formation, "
+                                        f"groups.0.count or groups.*.start.jitter)")
+    if parts[:2] == ["world", "seed"]:
+        raise SweepError(source, where, "world.seed comes from the spec's seeds:, it cannot be overridden")
+    return ".".join(parts)
+
+
+def plain_value(value: Any, source: str, where: tuple) -> Any:
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, list):
+        return [plain_value(v, source, where) for v in value]
+    if isinstance(value, dict):
+        return {str(k): plain_value(v, source, where) for k, v in value.items()}
+    raise SweepError(source, where, f"values must be numbers, text, true/false, lists or mappings "
+                                    f"(got {type(value).__name__}: {value!r}; quote it to pass text)")
+
+
+def override_map(value: Any, source: str, where: tuple) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise SweepError(source, where, f"must be a mapping of KEY.PATH: VALUE (got {type(value).__name__})")
+    out: dict = {}
+    for k, v in value.items():
+        key = normal_key(k, source, where + (str(k),))
+        if key in out:
+            raise SweepError(source, where + (str(k),), f"the key path {key} is given twice")
+        out[key] = plain_value(v, source, where + (str(k),))
+    return out
+
+
+def _seeds(value: Any, source: str) -> tuple:
+    where = ("seeds",)
+    if isinstance(value, bool) or value is None:
+        raise SweepError(source, where, f"must be a count (seeds 0..N-1) or a list of seeds (got {value!r})")
+    if isinstance(value, int):
+        if value < 1:
+            raise SweepError(source, where, f"must be at least 1 (got {value})")
+        return tuple(range(value))
+    if isinstance(value, list):
+        if not value:
+            raise SweepError(source, where, "needs at least one seed")
+        for i, s in enumerate(value):
+            if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+                raise SweepError(source, where + (i,), f"a seed is an integer >= 0 (got {s!r})")
+        dupes = sorted({s for s in value if value.count(s) > 1})
+        if dupes:
+            raise SweepError(source, where, f"seeds given twice: {', '.join(map(str, dupes))}")
+        return tuple(value)
+    hint = " (YAML 1.1 reads 1e3 as text: write 1000)" if isinstance(value, str) else ""
+    raise SweepError(source, where, f"must be a count or a list of seeds (got {value!r}){hint}")
+
+
+def _expand_paths(entries: Any, base: Path, source: str, key: str) -> list:
+    """(path, as shown, index in the spec's list) for a list of file names and glob patterns."""
+    if isinstance(entries, str):
+        entries = [entries]
+    if not isinstance(entries, list) or (key == "scenarios" and not entries):
+        raise SweepError(source, (key,), "must be a list of scenario files (glob patterns allowed)")
+    out = []
+    for i, entry in enumerate(entries):
+        if not isinstance(entry, str) or not entry.strip():
+            raise SweepError(source, (key, i), f"must be a file name or a glob pattern (got {entry!r})")
+        path = Path(entry)
+        full = path if path.is_absolute() else base / path
+        if glob.has_magic(entry):
+            matches = sorted(glob.glob(str(full)))
+            if not matches and key == "scenarios":
+                raise SweepError(source, (key, i), f"the pattern {entry!r} matches no file "
+                                                   f"(paths are relative to the spec's folder {base})")
+            shown = [m if path.is_absolute() else os.path.relpath(m, base) if base != Path(".") else m
+                     for m in matches]
+            out += [(Path(m), s, i) for m, s in zip(matches, shown)]
+        else:
+            if key == "scenarios" and not full.is_file():
+                raise SweepError(source, (key, i), f"no such scenario file: {full} "
+                                                   f"(paths are relative to the spec's folder)")
+            out.append((full, entry, i))
+    return out
+
+
+def _read_scenario(path: Path, shown: str, source: str, where: tuple) -> ScenarioEntry:
+    try:
+        data = path.read_bytes()
+        doc = yaml.load(data.decode("utf-8"), Loader=StrictLoader)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SweepError(source, where, f"cannot read {shown}: {exc}") from None
+    except yaml.YAMLError as exc:
+        raise SweepError(source, where, f"{shown}: {yaml_error_reason(exc)}") from None
+    try:  # fail now, not once per run, when the file itself is broken
+        scenario = parse_scenario(doc, source=shown)
+    except ScenarioError as exc:
+        raise SweepError(source, where, f"the scenario does not load: {exc}") from None
+    return ScenarioEntry(name=scenario.name, source=shown, doc=doc, digest=hashlib.sha256(data).hexdigest())
+
+
+def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") -> SweepSpec:
+    """Validates a sweep spec (a dict as read from YAML); relative paths are taken from ``base``.
+
+    >>> spec = parse_spec({"scenarios": ["scenarios/open-field.yaml"], "seeds": 3})  # doctest: +SKIP
+    >>> spec.seeds, [s.name for s in spec.scenarios]                                  # doctest: +SKIP
+    ((0, 1, 2), ['open-field'])
+    """
+    source = str(source)
+    base = Path(base)
+    if not isinstance(doc, dict):
+        raise SweepError(source, (), "a sweep spec is a mapping with scenarios:, seeds: and optionally "
+                                     f"grid:, overrides:, variants: (got {type(doc).__name__})")
+    for key in doc:
+        if key not in SPEC_KEYS:
+            close = difflib.get_close_matches(str(key), SPEC_KEYS, n=1)
+            hint = f"did you mean {close[0]!r}?" if close else f"allowed: {', '.join(SPEC_KEYS)}"
+            raise SweepError(source, (str(key),), f"unknown key {key!r}; {hint}")
+    for key in ("scenarios", "seeds"):
+        if key not in doc:
+            raise SweepError(source, (key,), "is required")
+    for key in ("name", "description"):
+        if key in doc and not isinstance(doc[key], str):
+            raise SweepError(source, (key,), f"must be text (got {doc[key]!r})")
+
+    excluded = {p.resolve() for p, _, _ in _expand_paths(doc.get("exclude") or [], base, source, "exclude")}
+    scenarios, seen = [], {}
+    for path, shown, i in _expand_paths(doc["scenarios"], base, source, "scenarios"):
+        if path.resolve() in excluded or path.resolve() in {p for p in seen.values()}:
+            continue
+        entry = _read_scenario(path, shown, source, ("scenarios", i))
+        if entry.name in seen:
+            raise SweepError(source, ("scenarios", i), f"{shown} and another file are both named {entry.name!r}; "
+                                                       "a sweep tells scenarios apart by name")
+        seen[entry.name] = path.resolve()
+        scenarios.append(entry)
+    if not scenarios:
+        raise SweepError(source, ("scenarios",), "no scenario left after exclude:")
+
+    seeds = _seeds(doc["seeds"], source)
+    overrides = override_map(doc.get("overrides"), source, ("overrides",))
+
+    grid_doc = doc.get("grid") or {}
+    if not isinstance(grid_doc, dict):
+        raise SweepError(source, ("grid",), f"must be a mapping of KEY.PATH: [values] (got {type(grid_doc).__name__})")
+    grid: dict = {}
+    reserved = set(KEY_COLUMNS) | set(RESULT_COLUMNS)
+    for k, values in grid_doc.items():
+        key = normal_key(k, source, ("grid", str(k)))
+        if key in grid:
+            raise SweepError(source, ("grid", str(k)), f"the key path {key} is given twice")
+        if key in reserved:
+            raise SweepError(source, ("grid", str(k)), f"{key!r} is a column of the results table; "
+                                                       "it cannot be a grid key")
+        if "*" in key.split("."):
+            raise SweepError(source, ("grid", str(k)), "'*' is allowed in overrides: and variants:, "
+                                                       "not in grid keys (they name a column)")
+        if not isinstance(values, list) or not values:
+            raise SweepError(source, ("grid", str(k)), f"needs a non-empty list of values (got {values!r})")
+        values = [plain_value(v, source, ("grid", str(k))) for v in values]
+        dupes = [v for i, v in enumerate(values) if v in values[:i]]
+        if dupes:
+            raise SweepError(source, ("grid", str(k)), f"the value {dupes[0]!r} is given twice")
+        grid[key] = values
+
+    variants_doc = doc.get("variants")
+    if variants_doc is None:
+        variants = {DEFAULT_VARIANT: {}}
+    else:
+        if not isinstance(variants_doc, dict) or not variants_doc:
+            raise SweepError(source, ("variants",), "must be a mapping of name: {KEY.PATH: VALUE, ...}")
+        variants = {}
+        for name, ov in variants_doc.items():
+            if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.+-]+", name):
+                raise SweepError(source, ("variants", str(name)), "a variant name is letters, digits and _.+-")
+            variants[name] = override_map(ov, source, ("variants", name))
+            clash = sorted(set(variants[name]) & set(grid))
+            if clash:
+                raise SweepError(source, ("variants", name, clash[0]), "is also a grid key; set it in one place")
+    for key in overrides:
+        if key in grid:
+            raise SweepError(source, ("overrides", key), "is also a grid key; set it in one place")
+
+    return SweepSpec(source=source, name=doc.get("name") or Path(source).stem, description=doc.get("description", ""),
+                     scenarios=tuple(scenarios), seeds=seeds, overrides=overrides, grid=grid, variants=variants)
+
+
+def load_spec(path: str | os.PathLike) -> SweepSpec:
+    """Reads and validates a sweep spec file; its relative paths are relative to its folder."""
+    source = os.fspath(path)
+    try:
+        text = Path(source).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SweepError(source, (), f"cannot read the sweep spec: {getattr(exc, 'strerror', None) or exc}") from None
+    try:
+        doc = yaml.load(text, Loader=StrictLoader)
+    except yaml.YAMLError as exc:
+        raise SweepError(source, (), yaml_error_reason(exc)) from None
+    return parse_spec(doc, source=source, base=Path(source).parent)
+
+
+def as_spec(spec: Any) -> SweepSpec:
+    if isinstance(spec, SweepSpec):
+        return spec
+    if isinstance(spec, (str, os.PathLike)):
+        return load_spec(spec)
+    return parse_spec(spec)

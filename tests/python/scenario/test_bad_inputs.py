@@ -1,0 +1,577 @@
+"""Every kind of bad input is refused clearly, by every entry point (issue 7).
+
+One table of bad scenario *files* (real YAML text, so YAML 1.1 surprises are the real ones)
+goes through three doors:
+
+- the Python API: ``load_scenario`` raises ``ScenarioError`` (a ``ValueError``) whose first
+  line is ``<file>: <key.path>: <reason>``;
+- ``swarmnav validate FILE``: exit 2, the same message in one line on stderr, no traceback;
+- ``swarmnav run FILE --out DIR``: exit 2 and nothing written (``DIR`` is not even made).
+
+A second table feeds bad values straight to the engine (``swarmnav._core.World``): each case
+must raise ``ValueError``/``IndexError``/``RuntimeError`` naming the problem, never abort the
+process. Debian's Box2D keeps its assertions on and aborts (SIGABRT, exit 134) on degenerate
+shapes, so every engine case runs in a child process of its own.
+
+The dict-level loader table (74 documents, through ``parse_scenario``) lives in
+test_scenario.py; this file is about files, the CLI and the engine. docs/robustness.md lists
+every kind covered here and how it is reported.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+import yaml
+
+from swarmnav import cli
+from swarmnav.engine import build_world, run
+from swarmnav.scenario import ScenarioError, format_path, load_scenario
+
+# --- building bad files ---------------------------------------------------------------------
+
+#: A small valid scenario: 4 robots in a 2x2 grid, one circle off the straight path.
+BASE = {
+    "name": "bad-input",
+    "version": 1,
+    "world": {"dt": 0.03, "duration": 10, "seed": 0},
+    "robot": {"radius": 0.25, "max_speed": 2.0, "vision_radius": 4.0, "rays": 16},
+    "groups": [
+        {"name": "swarm", "count": 4, "target": [20, 0], "goal_radius": 2.0,
+         "start": {"grid": {"center": [0, 0], "spacing": 2.0, "columns": 2}}},
+    ],
+    "obstacles": [{"circle": {"center": [10, 5], "radius": 1.0}}],
+}  # fmt: skip
+
+DELETE = object()
+
+
+class Y:
+    """A scalar written into the YAML text exactly as given (``Y("1e3")``, ``Y(".nan")``, ``Y("no")``)."""
+
+    def __init__(self, text: str):
+        self.text = text
+
+
+def render(edits: dict) -> str:
+    """BASE with ``{key path: value}`` edits applied (an index one past a list appends), as YAML text."""
+    doc = copy.deepcopy(BASE)
+    verbatim: dict[str, str] = {}
+
+    def mark(value):
+        if isinstance(value, Y):
+            token = f"VERBATIM{len(verbatim)}TOKEN"
+            verbatim[token] = value.text
+            return token
+        if isinstance(value, list):
+            return [mark(v) for v in value]
+        if isinstance(value, dict):
+            return {k: mark(v) for k, v in value.items()}
+        return value
+
+    for path, value in edits.items():
+        node = doc
+        for key in path[:-1]:
+            node = node[key]
+        if value is DELETE:
+            del node[path[-1]]
+        elif isinstance(node, list) and path[-1] == len(node):
+            node.append(mark(value))
+        else:
+            node[path[-1]] = mark(value)
+    text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=1000)
+    for token, raw in verbatim.items():
+        text = text.replace(f"'{token}'", raw).replace(token, raw)
+    return text
+
+
+def polygon(points) -> dict:
+    return {("obstacles",): [{"polygon": {"points": points}}]}
+
+
+def wall(points, thickness=0.2) -> dict:
+    return {("obstacles",): [{"wall": {"points": points, "thickness": thickness}}]}
+
+
+NONAGON = [[round(10 + math.cos(2 * math.pi * k / 9), 4), round(5 + math.sin(2 * math.pi * k / 9), 4)] for k in range(9)]
+SECOND_GROUP = {"name": "swarm", "count": 1, "target": [20, 0], "start": {"positions": [[0, 10]]}}
+
+# (id, edits of BASE, key path of the error, a fragment of the reason). Grouped by the kinds
+# of issue 7; docs/robustness.md lists the same kinds.
+BAD_FILES = [
+    # unknown or misspelt keys
+    ("unknown-top-key", {("obstacle",): []}, "obstacle", "unknown key 'obstacle' (did you mean 'obstacles'?)"),
+    ("misspelt-world-key", {("world", "sede"): 3}, "world.sede", "did you mean 'seed'?"),
+    ("misspelt-robot-key", {("robot", "raduis"): 0.3}, "robot.raduis", "unknown key 'raduis'"),
+    ("misspelt-grid-key", {("groups", 0, "start", "grid", "colums"): 2}, "groups[0].start.grid.colums",
+     "did you mean 'columns'?"),
+    ("unknown-controller-parameter", {("controller",): {"d_formaton": 4}}, "controller.d_formaton",
+     "did you mean 'd_formation'?"),
+    # missing required keys
+    ("missing-name", {("name",): DELETE}, "name", "required key is missing"),
+    ("missing-groups", {("groups",): DELETE}, "groups", "required key is missing"),
+    ("missing-count", {("groups", 0, "count"): DELETE}, "groups[0].count", "required key is missing"),
+    ("missing-circle-radius", {("obstacles", 0, "circle", "radius"): DELETE}, "obstacles[0].circle.radius",
+     "required key is missing"),
+    # wrong types
+    ("count-text", {("groups", 0, "count"): "nine"}, "groups[0].count", "expected an integer, got the text 'nine'"),
+    ("target-text", {("groups", 0, "target"): "far away"}, "groups[0].target", "expected a point [x, y]"),
+    ("world-a-number", {("world",): 5}, "world", "expected a mapping"),
+    ("obstacles-a-mapping", {("obstacles",): {"circle": {"center": [10, 5], "radius": 1}}}, "obstacles",
+     "expected a list, got a mapping"),
+    ("quoted-number", {("groups", 0, "goal_radius"): Y("'2.0'")}, "groups[0].goal_radius", "remove the quotes"),
+    ("unsupported-version", {("version",): 2}, "version", "unsupported schema version 2"),
+    ("controller-bad-choice", {("controller",): {"group_law": "sgned"}}, "controller.group_law",
+     "did you mean 'signed'?"),
+    # YAML 1.1 surprises
+    ("yaml-1e-2-is-text", {("world", "dt"): Y("1e-2")}, "world.dt", "write 1.0e-2 or 0.01"),
+    ("yaml-1.0e2-is-text", {("world", "duration"): Y("1.0e2")}, "world.duration", "write 1.0e+2 or 100"),
+    ("yaml-no-is-false", {("robot", "max_speed"): Y("no")}, "robot.max_speed", "got the boolean false"),
+    ("yaml-on-is-true", {("groups", 0, "name"): Y("on")}, "groups[0].name", "put it in quotes"),
+    ("yaml-1e3-in-controller", {("controller",): {"u_max": Y("1e3")}}, "controller.u_max", "write 1.0e+3 or 1000"),
+    # NaN and infinities anywhere
+    ("nan-dt", {("world", "dt"): Y(".nan")}, "world.dt", "must be a finite number (got .nan)"),
+    ("inf-duration", {("world", "duration"): Y(".inf")}, "world.duration", "finite number (got .inf)"),
+    ("minus-inf-target", {("groups", 0, "target"): [Y("-.inf"), 0]}, "groups[0].target[0]", "(got -.inf)"),
+    ("nan-circle-centre", {("obstacles", 0, "circle", "center"): [Y(".NaN"), 5]}, "obstacles[0].circle.center[0]",
+     "(got .nan)"),
+    ("nan-polygon-vertex", polygon([[10, 5], [12, 5], [Y(".nan"), 7]]), "obstacles[0].polygon.points[2][0]",
+     "finite number"),
+    ("inf-grid-spacing", {("groups", 0, "start", "grid", "spacing"): Y(".inf")}, "groups[0].start.grid.spacing",
+     "finite number"),
+    ("nan-jitter", {("groups", 0, "start", "jitter"): Y(".nan")}, "groups[0].start.jitter", "finite number"),
+    ("inf-box-angle", {("obstacles",): [{"box": {"center": [10, 5], "size": [1, 1], "angle": Y(".inf")}}]},
+     "obstacles[0].box.angle", "finite number"),
+    ("nan-controller-value", {("controller",): {"d_formation": Y(".nan")}}, "controller.d_formation",
+     "finite number"),
+    # zero or negative sizes, speeds, times and counts
+    ("radius-zero", {("robot", "radius"): 0}, "robot.radius", "must be > 0 (got 0)"),
+    ("group-radius-negative", {("groups", 0, "radius"): -0.25}, "groups[0].radius", "must be > 0 (got -0.25)"),
+    ("speed-negative", {("robot", "max_speed"): -2}, "robot.max_speed", "must be > 0 (got -2)"),
+    ("vision-radius-zero", {("robot", "vision_radius"): 0}, "robot.vision_radius", "must be > 0"),
+    ("dt-zero", {("world", "dt"): 0}, "world.dt", "must be > 0 (got 0)"),
+    ("dt-negative", {("world", "dt"): -0.03}, "world.dt", "must be > 0 (got -0.03)"),
+    ("duration-zero", {("world", "duration"): 0}, "world.duration", "must be > 0"),
+    ("goal-radius-negative", {("groups", 0, "goal_radius"): -1}, "groups[0].goal_radius", "must be > 0"),
+    ("count-zero", {("groups", 0, "count"): 0}, "groups[0].count", "must be >= 1 (got 0)"),
+    ("count-negative", {("groups", 0, "count"): -3}, "groups[0].count", "must be >= 1 (got -3)"),
+    ("circle-radius-zero", {("obstacles", 0, "circle", "radius"): 0}, "obstacles[0].circle.radius", "must be > 0"),
+    ("wall-thickness-negative", wall([[10, 5], [12, 5]], -0.2), "obstacles[0].wall.thickness", "must be >="),
+    # lengths larger than the world (they only overflowed the geometry checks)
+    ("box-larger-than-the-world", {("obstacles",): [{"box": {"center": [10, 5], "size": [Y("3.0e+6"), 1]}}]},
+     "obstacles[0].box.size[0]", "must be <= 2e+06 (got 3000000.0): lengths must fit in the world's ±1e6 m"),
+    ("circle-radius-1e300", {("obstacles", 0, "circle", "radius"): Y("1.0e+300")}, "obstacles[0].circle.radius",
+     "must be <= 2e+06 (got 1e+300)"),
+    ("controller-value-negative", {("controller",): {"d_formation": -4}}, "controller.d_formation",
+     "must be within [0, 10000] m (got -4)"),
+    ("rays-too-few", {("robot", "rays"): 2}, "robot.rays", "must be >= 3 (got 2)"),
+    ("threads-beyond-the-engine", {("world", "threads"): 5000}, "world.threads", "must be <= 1024"),
+    ("record-every-beyond-int32", {("world", "record_every"): 2**40}, "world.record_every", "must be <="),
+    # a step so long that a robot crosses its own radius
+    ("dt-crosses-the-radius", {("world", "dt"): 0.125}, "world.dt", "moves 0.25 m per step, not less than its radius"),
+    # polygons Box2D cannot take
+    ("polygon-2-points", polygon([[10, 5], [12, 5]]), "obstacles[0].polygon.points", "needs 3 to 8 points (got 2)"),
+    ("polygon-9-points", polygon(NONAGON), "obstacles[0].polygon.points", "needs 3 to 8 points (got 9)"),
+    ("polygon-collinear", polygon([[10, 5], [11, 5], [12, 5]]), "obstacles[0].polygon.points", "collinear"),
+    ("polygon-duplicate-point", polygon([[10, 5], [12, 5], [12, 5], [11, 7]]), "obstacles[0].polygon.points",
+     "count as duplicates"),
+    ("polygon-self-intersecting", polygon([[10, 5], [12, 7], [12, 5], [10, 7]]), "obstacles[0].polygon.points",
+     "self-intersecting"),
+    ("polygon-non-convex", polygon([[10, 5], [14, 5], [12, 6], [14, 8], [10, 8]]), "obstacles[0].polygon.points",
+     "not convex"),
+    ("polygon-degenerate-in-float32", polygon([[9.99e5, 9.99e5], [9.99e5 + 1, 9.99e5], [9.99e5, 9.99e5 + 0.006]]),
+     "obstacles[0].polygon", "float32"),
+    ("box-degenerate-in-float32", {("obstacles",): [{"box": {"center": [9.99e5, 9.99e5], "size": [0.01, 0.01]}}]},
+     "obstacles[0].box", "float32"),
+    ("wall-degenerate-in-float32", wall([[9.99e5, 9.99e5], [9.99e5 + 1, 9.99e5]], 0.01), "obstacles[0].wall",
+     "float32"),
+    # walls
+    ("wall-one-point", wall([[10, 5]]), "obstacles[0].wall.points", "needs at least 2 points (got 1)"),
+    ("wall-repeated-point", wall([[10, 5], [10, 5], [12, 5]]), "obstacles[0].wall.points", "0 m apart"),
+    # robots overlapping each other or an obstacle at the start; a target inside an obstacle
+    ("robots-overlap-in-grid", {("groups", 0, "start", "grid", "spacing"): 0.3}, "groups[0].start",
+     "overlaps robot 0 of group 'swarm'"),
+    ("robots-overlap-in-positions",
+     {("groups", 0, "count"): 2, ("groups", 0, "start"): {"positions": [[0, 0], [0.2, 0.2]]}},
+     "groups[0].start.positions[1]", "overlaps robot 0"),
+    ("robots-of-two-groups-overlap", {("groups", 1): {**SECOND_GROUP, "name": "late", "start": {"positions": [[1.2, 1]]}}},
+     "groups[1].start.positions[0]", "overlaps robot 3 of group 'swarm'"),
+    ("robot-inside-circle", {("obstacles", 0, "circle", "center"): [1, 1]}, "groups[0].start", "overlaps obstacles[0] (circle)"),
+    ("robot-inside-wall", wall([[-5, 1], [5, 1]], 0.4), "groups[0].start", "overlaps obstacles[0] (wall)"),
+    ("target-inside-circle", {("obstacles", 0, "circle", "center"): [20, 0]}, "groups[0].target",
+     "is inside obstacles[0] (circle)"),
+    ("target-inside-wall", wall([[20, -5], [20, 5]], 0.4), "groups[0].target", "is inside obstacles[0] (wall)"),
+    # empty groups, starts that cannot hold the count
+    ("no-groups", {("groups",): []}, "groups", "needs at least one group"),
+    ("groups-null", {("groups",): None}, "groups", "expected a list, got null"),
+    ("duplicate-group-name", {("groups", 1): SECOND_GROUP}, "groups[1].name", "duplicate group name 'swarm'"),
+    ("positions-fewer-than-count", {("groups", 0, "start"): {"positions": [[0, 0]]}}, "groups[0].start.positions",
+     "has 1 positions but the group's count is 4"),
+    ("random-area-too-small-for-count",
+     {("groups", 0, "count"): 50,
+      ("groups", 0, "start"): {"random": {"center": [0, 0], "size": [2, 2], "min_separation": 0.6}}},
+     "groups[0].start.random", "cannot place 50 robots"),
+    ("grid-spacing-below-diameter", {("groups", 0, "start", "grid", "spacing"): 0.49}, "groups[0].start",
+     "radii sum 0.5 m"),
+    # seeds
+    ("seed-negative", {("world", "seed"): -1}, "world.seed", "must be >= 0 (got -1)"),
+    ("seed-not-integer", {("world", "seed"): 1.5}, "world.seed", "expected an integer, got the number 1.5"),
+    ("seed-text", {("world", "seed"): "lucky"}, "world.seed", "expected an integer, got the text 'lucky'"),
+    ("seed-beyond-64-bits", {("world", "seed"): 2**64}, "world.seed", "must be <="),
+    # recordings that would not fit in memory (the message says how much they need)
+    ("recording-too-many-robots", {("groups", 0, "count"): 10**7}, "world.record_every",
+     "the trajectory would need 106,880,000,000 bytes = 99.5 GiB"),
+    ("recording-too-long", {("world", "duration"): Y("1.0e+7")}, "world.record_every", "GiB"),
+    ("steps-beyond-the-engine", {("world", "duration"): Y("1.0e+9")}, "world.duration",
+     "more than the engine's 2,147,483,647"),
+]  # fmt: skip
+
+# Whole files that are not a scenario document at all: (id, text, key path, reason fragment).
+BAD_TEXTS = [
+    ("empty-file", "", "", "got an empty document"),
+    ("top-level-list", "- name: a\n- name: b\n", "", "got a list"),
+    ("yaml-syntax-error", "name: x\ngroups: [\n", "", "YAML syntax error at line"),
+    ("duplicate-key", render({}) + "name: again\n", "", "the key 'name' is given twice"),
+    ("tab-indentation", "name: x\nworld:\n\tdt: 0.03\n", "", "YAML syntax error"),
+    ("nul-character", "name: x\x00\n", "", "YAML syntax error at character 8: unacceptable character #x0000"),
+]
+
+# Files the loader passes but the engine refuses when the world is built (validate builds it).
+ENGINE_REFUSED = [
+    ("box-corner-beyond-1e6", {("obstacles",): [{"box": {"center": [Y("9.0e+5"), 5], "size": [Y("3.0e+5"), 1]}}]},
+     "obstacles[0]", "beyond ±1e6 m"),
+    ("circle-centre-at-1e6", {("obstacles", 0, "circle", "center"): [Y("1.0e+6"), 0]}, "obstacles[0]",
+     "beyond ±1e6 m"),
+]  # fmt: skip
+
+
+def test_the_table_covers_at_least_25_kinds():
+    ids = [c[0] for c in BAD_FILES + BAD_TEXTS + ENGINE_REFUSED]
+    assert len(ids) == len(set(ids))
+    assert len(ids) >= 25
+
+
+def _write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _first_line(exc: BaseException) -> str:
+    return str(exc).splitlines()[0]
+
+
+def _expected_prefix(path: Path, key_path: str) -> str:
+    return f"{path}: {key_path}: " if key_path else f"{path}: "
+
+
+FILE_CASES = [pytest.param(render(e), p, r, id=i) for i, e, p, r in BAD_FILES] + [
+    pytest.param(t, p, r, id=i) for i, t, p, r in BAD_TEXTS
+]
+
+#: Files on which only the loader stands between the user and a Box2D abort (the engine's own
+#: checks work in double precision and let them through): the CLI runs them in a process of
+#: its own, so that a regression fails these tests instead of killing the test session.
+ABORT_IF_UNCHECKED = {"polygon-degenerate-in-float32", "box-degenerate-in-float32", "wall-degenerate-in-float32"}
+
+
+def _cli(request, args: list[str], capsys) -> tuple[int, str, str]:
+    """``swarmnav ARGS``: in this process, or in a child process for ABORT_IF_UNCHECKED cases."""
+    if request.node.callspec.id in ABORT_IF_UNCHECKED:
+        proc = subprocess.run([sys.executable, "-m", "swarmnav", *args], capture_output=True, text=True, timeout=120)
+        return proc.returncode, proc.stdout, proc.stderr
+    code = cli.main(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize(("text", "key_path", "reason"), FILE_CASES)
+def test_load_scenario_refuses(tmp_path, text, key_path, reason):
+    path = _write(tmp_path, "bad", text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    exc = info.value
+    assert isinstance(exc, ValueError)
+    assert format_path(exc.path) == key_path
+    assert reason in exc.reason
+    assert _first_line(exc).startswith(_expected_prefix(path, key_path)), str(exc)
+    assert _first_line(exc).endswith(exc.reason)
+
+
+def _check_cli_error(capsys, path: Path, key_path: str, reason: str, output=None) -> list[str]:
+    out, err = output if output is not None else capsys.readouterr()
+    assert out == ""
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert lines, "no error message"
+    assert lines[0].startswith("swarmnav: error: " + _expected_prefix(path, key_path)), err
+    assert reason in lines[0], err
+    # Further lines only list further problems of the same document.
+    assert all(line.startswith("  also ") for line in lines[1:]), err
+    return lines
+
+
+@pytest.mark.parametrize(("text", "key_path", "reason"), FILE_CASES)
+def test_cli_validate_refuses(request, tmp_path, capsys, text, key_path, reason):
+    path = _write(tmp_path, "bad", text)
+    code, out, err = _cli(request, ["validate", str(path)], capsys)
+    assert code == cli.EXIT_INVALID, err
+    _check_cli_error(capsys, path, key_path, reason, (out, err))
+
+
+@pytest.mark.parametrize(("text", "key_path", "reason"), FILE_CASES)
+def test_cli_run_refuses_and_writes_nothing(request, tmp_path, capsys, text, key_path, reason):
+    path = _write(tmp_path, "bad", text)
+    out = tmp_path / "out"
+    code, stdout, err = _cli(request, ["run", str(path), "--out", str(out), "--quiet"], capsys)
+    assert code == cli.EXIT_INVALID, err
+    _check_cli_error(capsys, path, key_path, reason, (stdout, err))
+    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml"]
+
+
+@pytest.mark.parametrize(("edits", "key_path", "reason"), [c[1:] for c in ENGINE_REFUSED],
+                         ids=[c[0] for c in ENGINE_REFUSED])
+def test_engine_refusals_reach_every_door(tmp_path, capsys, edits, key_path, reason):
+    path = _write(tmp_path, "bad", render(edits))
+    scenario = load_scenario(path)  # the loader lets it through ...
+    with pytest.raises(ScenarioError) as info:  # ... the engine does not, with the same form of message
+        build_world(scenario, threads=1, record_every=0)
+    assert format_path(info.value.path) == key_path and reason in info.value.reason
+    assert _first_line(info.value).startswith(_expected_prefix(path, key_path))
+    with pytest.raises(ScenarioError):
+        run(scenario, progress=False)
+    assert cli.main(["validate", str(path)]) == cli.EXIT_INVALID
+    _check_cli_error(capsys, path, key_path, reason)
+    out = tmp_path / "out"
+    assert cli.main(["run", str(path), "--out", str(out), "--quiet"]) == cli.EXIT_INVALID
+    _check_cli_error(capsys, path, key_path, reason)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "override, key_path, reason",
+    [
+        ("world.dt=1e-2", "world.dt", "write 1.0e-2 or 0.01 (set by override 'world.dt=1e-2')"),
+        ("groups[0].count=0", "groups[0].count", "must be >= 1 (got 0)"),
+        ("world.seed=-4", "world.seed", "must be >= 0"),
+        ("controller.d_formation=.nan", "controller.d_formation", "finite"),
+    ],
+)
+def test_cli_overrides_are_refused_the_same_way(tmp_path, capsys, override, key_path, reason):
+    path = _write(tmp_path, "good", render({}))
+    out = tmp_path / "out"
+    assert cli.main(["run", str(path), "--out", str(out), "--quiet", "--set", override]) == cli.EXIT_INVALID
+    lines = _check_cli_error(capsys, path, key_path, reason)
+    assert len(lines) == 1
+    assert not out.exists()
+
+
+def test_cli_usage_errors_exit_2(tmp_path, capsys):
+    path = _write(tmp_path, "good", render({}))
+    for threads in ("-1", "5000", "two"):
+        with pytest.raises(SystemExit) as info:
+            cli.main(["run", str(path), "--out", str(tmp_path / "out"), "--threads", threads])
+        assert info.value.code == 2
+        assert "argument --threads" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_missing_file_is_a_clean_error(tmp_path, capsys):
+    path = tmp_path / "nowhere.yaml"
+    assert cli.main(["validate", str(path)]) == cli.EXIT_INVALID
+    _check_cli_error(capsys, path, "", "cannot read the scenario file: No such file or directory")
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_real_process_exit_code_and_one_line(tmp_path, command):
+    """``python -m swarmnav`` in a process of its own: exit 2, one line on stderr, nothing else."""
+    path = _write(tmp_path, "bad", render({("world", "dt"): Y("1e-2")}))
+    out = tmp_path / "out"
+    extra = ["--out", str(out)] if command == "run" else []
+    proc = subprocess.run([sys.executable, "-m", "swarmnav", command, str(path), *extra],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == ""
+    assert proc.stderr.splitlines() == [
+        f"swarmnav: error: {path}: world.dt: expected a number, got the text '1e-2': YAML 1.1 reads an "
+        "exponent without a dot and a sign as text; write 1.0e-2 or 0.01"
+    ]
+    assert not out.exists()
+
+
+# --- the raw engine API ------------------------------------------------------------------------
+
+# (id, Python statements run against a fresh ``w = World(dt=0.03, threads=1)``, the exception
+# type expected, a fragment of its message). Each runs in a child process of its own: a Box2D
+# assertion would kill only that child, and the test reports the signal.
+ENGINE_CASES = [
+    # shapes that reach Box2D's assertions when not checked first
+    ("polygon-9-vertices", "w.add_polygon(np.array([[np.cos(a), np.sin(a)] for a in np.arange(9) * 2 * np.pi / 9]))",
+     "ValueError", "3 to 8 points (got 9)"),
+    ("polygon-2-vertices", "w.add_polygon(np.array([[0.0, 0.0], [1.0, 0.0]]))", "ValueError", "3 to 8 points (got 2)"),
+    ("polygon-collinear", "w.add_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]))", "ValueError", "collinear"),
+    ("polygon-collinear-4", "w.add_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 1.0]]))",
+     "ValueError", "collinear"),
+    ("polygon-duplicate", "w.add_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]))",
+     "ValueError", "closer than 5 mm"),
+    ("polygon-welded", "w.add_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [1.001, 0.001], [0.0, 1.0]]))",
+     "ValueError", "closer than 5 mm"),
+    ("polygon-nan-vertex", "w.add_polygon(np.array([[0.0, 0.0], [1.0, 0.0], [np.nan, 1.0]]))",
+     "ValueError", "not finite"),
+    ("polygon-inf-vertex", "w.add_polygon(np.array([[0.0, 0.0], [np.inf, 0.0], [0.0, 1.0]]))",
+     "ValueError", "not finite"),
+    ("polygon-non-convex", "w.add_polygon(np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [2.0, 2.0], [0.0, 2.0]]))",
+     "ValueError", "not convex"),
+    ("polygon-bow-tie", "w.add_polygon(np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]))",
+     "ValueError", "convex"),
+    ("polygon-tiny", "w.add_polygon(np.array([[0.0, 0.0], [0.001, 0.0], [0.0, 0.001]]))", "ValueError", "5 mm"),
+    ("polygon-wrong-shape", "w.add_polygon(np.zeros((3, 3)))", "TypeError", "add_polygon"),
+    # valid in double precision, degenerate once Box2D rounds them to float32 far out
+    ("polygon-thin-far-out", "w.add_polygon(np.array([[9.99e5, 9.99e5], [9.99e5 + 1, 9.99e5], [9.99e5, 9.99e5 + 0.006]]))",
+     "ValueError", "too small for its distance from the origin"),
+    ("polygon-flat-far-out", "w.add_polygon(np.array([[5e5, 5e5], [5e5 + 10, 5e5], [5e5 + 20, 5e5 + 0.0051]]))",
+     "ValueError", "too small for its distance from the origin"),
+    ("box-small-far-out", "w.add_box((9.99e5, 9.99e5), (0.01, 0.01))", "ValueError", "too small"),
+    ("wall-thin-far-out", "w.add_wall(np.array([[9.99e5, 9.99e5], [9.99e5 + 1, 9.99e5]]), 0.01)", "ValueError",
+     "too small for its distance from the origin"),
+    ("box-zero-size", "w.add_box((0.0, 0.0), (0.0, 1.0))", "ValueError", "size must be at least 0.01 m"),
+    ("box-negative-size", "w.add_box((0.0, 0.0), (-1.0, 1.0))", "ValueError", "size must be at least 0.01 m"),
+    ("box-nan-angle", "w.add_box((0.0, 0.0), (1.0, 1.0), float('nan'))", "ValueError", "must be finite"),
+    ("box-inf-size", "w.add_box((0.0, 0.0), (float('inf'), 1.0))", "ValueError", "must be finite"),
+    ("circle-negative-radius", "w.add_circle((0.0, 0.0), -1.0)", "ValueError", "radius must be finite and at least"),
+    ("circle-zero-radius", "w.add_circle((0.0, 0.0), 0.0)", "ValueError", "radius must be finite and at least"),
+    ("circle-nan-radius", "w.add_circle((0.0, 0.0), float('nan'))", "ValueError", "radius must be finite"),
+    ("circle-nan-centre", "w.add_circle((float('nan'), 0.0), 1.0)", "ValueError", "centre is not finite"),
+    ("circle-inf-centre", "w.add_circle((float('inf'), 0.0), 1.0)", "ValueError", "centre is not finite"),
+    ("wall-one-point", "w.add_wall(np.array([[0.0, 0.0]]), 0.2)", "ValueError", "at least 2 points (got 1)"),
+    ("wall-zero-thickness", "w.add_wall(np.array([[0.0, 0.0], [1.0, 0.0]]), 0.0)", "ValueError", "thickness"),
+    ("wall-nan-thickness", "w.add_wall(np.array([[0.0, 0.0], [1.0, 0.0]]), float('nan'))", "ValueError", "thickness"),
+    ("wall-repeated-point", "w.add_wall(np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]), 0.2)", "ValueError",
+     "closer than 5 mm"),
+    ("wall-nan-point", "w.add_wall(np.array([[0.0, 0.0], [np.nan, 0.0]]), 0.2)", "ValueError", "not finite"),
+    ("obstacle-named-in-message", "w.add_circle((0.0, 0.0), -1.0, 'obstacles[7] (circle)')", "ValueError",
+     "obstacles[7] (circle): radius"),
+    # robots
+    ("robot-nan-position", "w.add_robot((float('nan'), 0.0), (1.0, 0.0))", "ValueError", "robot 0: position"),
+    ("robot-far-position", "w.add_robot((2e6, 0.0), (1.0, 0.0))", "ValueError", "beyond ±1e6 m"),
+    ("robot-inf-target", "w.add_robot((0.0, 0.0), (float('inf'), 0.0))", "ValueError", "robot 0: target"),
+    ("robot-nan-velocity", "w.add_robot((0.0, 0.0), (1.0, 0.0), velocity=(float('nan'), 0.0))", "ValueError",
+     "velocity is not finite"),
+    ("robot-zero-radius", "w.add_robot((0.0, 0.0), (1.0, 0.0), radius=0.0)", "ValueError", "radius must be"),
+    ("robot-negative-radius", "w.add_robot((0.0, 0.0), (1.0, 0.0), radius=-1.0)", "ValueError", "radius must be"),
+    ("robot-zero-speed", "w.add_robot((0.0, 0.0), (1.0, 0.0), max_speed=0.0)", "ValueError", "max_speed must be > 0"),
+    ("robot-nan-speed", "w.add_robot((0.0, 0.0), (1.0, 0.0), max_speed=float('nan'))", "ValueError", "max_speed"),
+    ("robot-zero-vision", "w.add_robot((0.0, 0.0), (1.0, 0.0), vision_radius=0.0)", "ValueError", "vision_radius"),
+    ("robot-zero-goal-radius", "w.add_robot((0.0, 0.0), (1.0, 0.0), goal_radius=0.0)", "ValueError", "goal_radius"),
+    ("robot-2-rays", "w.add_robot((0.0, 0.0), (1.0, 0.0), rays=2)", "ValueError", "rays must be 3 to 4096"),
+    ("robot-negative-group", "w.add_robot((0.0, 0.0), (1.0, 0.0), group=-1)", "ValueError", "group must be >= 0"),
+    ("robot-crosses-radius-per-step", "w.add_robot((0.0, 0.0), (1.0, 0.0), max_speed=100.0)", "ValueError",
+     "m per step reaches the robot's radius"),
+    ("robots-arrays-of-unequal-length",
+     "w.add_robots(np.zeros((2, 2)), np.full(1, 0.25), np.ones(2), np.ones(2), np.full(2, 8, np.int32), "
+     "np.zeros(2, np.int32), np.zeros((2, 2)), np.ones(2))", "ValueError", "radius: expected 2 rows, got 1"),
+    ("robots-overlap-at-start", "w.add_robot((0.0, 0.0), (5.0, 0.0)); w.add_robot((0.1, 0.0), (5.0, 0.0)); "
+     "w.check_start()", "ValueError", "robot 0 at (0, 0) overlaps robot 1"),
+    ("robot-inside-obstacle-at-start", "w.add_circle((0.0, 0.0), 1.0); w.add_robot((0.5, 0.0), (5.0, 0.0)); "
+     "w.check_start()", "ValueError", "overlaps obstacles[0] at the start"),
+    # the world and its use
+    ("world-dt-zero", "core.World(dt=0.0)", "ValueError", "world.dt: must be a finite number > 0"),
+    ("world-dt-negative", "core.World(dt=-1.0)", "ValueError", "world.dt"),
+    ("world-dt-nan", "core.World(dt=float('nan'))", "ValueError", "world.dt"),
+    ("world-dt-inf", "core.World(dt=float('inf'))", "ValueError", "world.dt"),
+    ("world-threads-negative", "core.World(threads=-1)", "ValueError", "world.threads"),
+    ("world-threads-too-many", "core.World(threads=5000)", "ValueError", "world.threads"),
+    ("world-record-every-negative", "core.World(record_every=-1)", "ValueError", "world.record_every"),
+    ("step-negative", "w.add_robot((0.0, 0.0), (1.0, 0.0)); w.step(-1)", "ValueError", "n must be >= 0"),
+    ("robot-after-start", "w.add_robot((0.0, 0.0), (5.0, 0.0)); w.step(1); w.add_robot((3.0, 0.0), (5.0, 0.0))",
+     "RuntimeError", "already started"),
+    ("obstacle-after-start", "w.add_robot((0.0, 0.0), (5.0, 0.0)); w.step(1); w.add_circle((3.0, 3.0), 1.0)",
+     "RuntimeError", "already started"),
+    ("perception-index-out-of-range", "w.add_robot((0.0, 0.0), (5.0, 0.0)); w.perception(5)", "IndexError",
+     "out of range"),
+    ("memory-index-out-of-range", "w.add_robot((0.0, 0.0), (5.0, 0.0)); w.memory(-1)", "IndexError", "out of range"),
+    ("sight-pairs-wrong-length", "w.add_robot((0.0, 0.0), (5.0, 0.0)); w.sight_pairs(np.zeros((3, 2)))",
+     "ValueError", "positions: expected 1 rows, got 3"),
+    ("controller-null", "w.set_controller(None)", "ValueError", "controller is null"),
+    ("controller-nan-parameter", "core.make_controller('paper', {'d_formation': float('nan')})", "ValueError",
+     "controller.d_formation: must be finite"),
+    ("controller-negative-parameter", "core.make_controller('paper', {'d_formation': -1.0})", "ValueError",
+     "controller.d_formation"),
+    ("controller-unknown-parameter", "core.make_controller('paper', {'nope': 1.0})", "ValueError",
+     "unknown controller parameter"),
+    ("controller-unknown-kind", "core.make_controller('nope', {})", "ValueError", "controller.kind"),
+]  # fmt: skip
+
+# Runs in a fresh interpreter; forks one child per case (cheap after the imports) so that an
+# abort in one case is seen as a signal and the other cases still run. Prints one JSON line.
+_ENGINE_RUNNER = textwrap.dedent(
+    """
+    import json, os, sys, traceback
+    import numpy as np
+    from swarmnav import _core as core
+    cases = json.loads(sys.stdin.read())
+    results = {}
+    for name, code in cases:
+        read_end, write_end = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            os.close(read_end)
+            try:
+                w = core.World(dt=0.03, threads=1)
+                exec(code, {"np": np, "core": core, "w": w})
+                outcome = {"raised": None, "message": ""}
+            except BaseException as exc:
+                outcome = {"raised": type(exc).__name__, "message": str(exc)}
+            os.write(write_end, json.dumps(outcome).encode())
+            os._exit(0)
+        os.close(write_end)
+        chunks = []
+        while True:
+            chunk = os.read(read_end, 65536)
+            if not chunk:
+                break
+            chunks.append(chunk)
+        os.close(read_end)
+        _, status = os.waitpid(pid, 0)
+        outcome = json.loads(b"".join(chunks)) if chunks else {}
+        outcome["signal"] = os.WTERMSIG(status) if os.WIFSIGNALED(status) else 0
+        outcome["exit"] = os.WEXITSTATUS(status) if os.WIFEXITED(status) else None
+        results[name] = outcome
+    print(json.dumps(results))
+    """
+)
+
+
+@pytest.fixture(scope="module")
+def engine_outcomes() -> dict:
+    cases = [(name, code) for name, code, _, _ in ENGINE_CASES]
+    proc = subprocess.run([sys.executable, "-c", _ENGINE_RUNNER], input=json.dumps(cases),
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.splitlines()[-1])
+
+
+@pytest.mark.parametrize(("name", "raised", "message"), [(c[0], c[2], c[3]) for c in ENGINE_CASES],
+                         ids=[c[0] for c in ENGINE_CASES])
+def test_engine_refuses_without_aborting(engine_outcomes, name, raised, message):
+    outcome = engine_outcomes[name]
+    assert outcome["signal"] == 0, f"{name}: the process died of signal {outcome['signal']} (6 = a Box2D abort)"
+    assert outcome["exit"] == 0
+    assert outcome["raised"] == raised, outcome
+    assert message in outcome["message"], outcome
+
+
+def test_engine_abort_would_be_seen():
+    """The runner itself: a case that really aborts shows up as SIGABRT, not as a pass."""
+    proc = subprocess.run([sys.executable, "-c", _ENGINE_RUNNER],
+                          input=json.dumps([["abort", "import os; os.abort()"]]),
+                          capture_output=True, text=True, timeout=120)
+    assert json.loads(proc.stdout.splitlines()[-1])["abort"]["signal"] == 6

@@ -1,0 +1,766 @@
+"""Tests for the scenario loader (swarmnav.scenario) and its geometry helpers.
+
+No engine needed: where the loader would ask ``swarmnav._core`` for the controller's
+parameters, the tests put a stand-in module in its place (or make the import fail).
+"""
+
+from __future__ import annotations
+
+import copy
+import doctest
+import importlib
+import json
+import math
+import pickle
+import sys
+import time
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import swarmnav
+from swarmnav.scenario import geometry
+from swarmnav import scenario as scenario_module
+from swarmnav.scenario import ScenarioError, apply_overrides, load_scenario, parse_scenario
+
+REPO = Path(__file__).resolve().parents[3]
+
+# --- the examples of SPEC section 6 -----------------------------------------------------
+
+# Verbatim (comments trimmed). As one document it is not valid: the polygon example
+# [[0, 0], [2, 0], [1, 2]] sits on the grid's robots; see test_spec_document_as_written.
+SPEC_DOCUMENT = """
+name: paper-wall                # required
+description: free text          # optional
+world:
+  dt: 0.03                      # s, > 0
+  duration: 120                 # s, time limit for the run
+  seed: 0                       # every random choice derives from it
+robot:                          # defaults shared by all groups; a group may override any
+  radius: 0.25
+  max_speed: 2.0
+  vision_radius: 4.0
+  rays: 32
+groups:                         # one or more; each group has its own target
+  - name: swarm
+    count: 9
+    target: [35, 0]
+    goal_radius: 2.0
+    start:                      # exactly one of: grid, positions, random
+      grid: {center: [0, 0], spacing: 2.0, columns: 3}
+      jitter: 0.3
+obstacles:                      # any number, each one of:
+  - circle: {center: [24, 4], radius: 1.5}
+  - box: {center: [15, 0], size: [0.5, 12], angle: 0}          # angle in degrees
+  - polygon: {points: [[0, 0], [2, 0], [1, 2]]}                 # convex, <= 8 vertices
+  - wall: {points: [[-7, 5], [-13, 5], [-13, -5], [-7, -5]], thickness: 0.4}  # polyline
+controller:                     # overrides of controller parameters, by documented name
+  d_formation: 4.0
+"""
+
+SPEC_STARTS = {
+    "grid": "grid: {center: [0, 0], spacing: 2.0, columns: 3}",
+    "positions": "positions: [[0, 0], [2, 0]]",
+    "random": "random: {center: [0, 0], size: [8, 8], min_separation: 1.0}",
+}
+
+
+def spec_doc_with_start(start_line: str, count: int) -> str:
+    """The SPEC example with another start line, and without the obstacles that would
+    sit on the start positions (the obstacles are tested on their own)."""
+    text = SPEC_DOCUMENT.replace("grid: {center: [0, 0], spacing: 2.0, columns: 3}", start_line)
+    text = text.replace("count: 9", f"count: {count}")
+    return text.split("obstacles:")[0] + "controller:\n  d_formation: 4.0\n"
+
+
+@pytest.fixture
+def no_engine(monkeypatch):
+    """Make ``from swarmnav import _core`` fail, as it does before the engine is built."""
+    monkeypatch.delattr(swarmnav, "_core", raising=False)
+    monkeypatch.setitem(sys.modules, "swarmnav._core", None)
+
+
+FAKE_PARAMETERS = [
+    {"name": "d_formation", "kind": "float", "default": 4.0, "unit": "m", "choices": [],
+     "min": 0.0, "max": 20.0, "description": "formation distance"},
+    {"name": "group_force", "kind": "choice", "default": "signed", "unit": "", "min": 0.0, "max": 0.0,
+     "choices": ["signed", "literal", "olfati"], "description": "reading of eq. 4"},
+    {"name": "keep_side", "kind": "bool", "default": True, "unit": "", "choices": [],
+     "min": 0.0, "max": 1.0, "description": "remember the avoidance side"},
+    {"name": "trap_speed", "kind": "float", "default": 0.3, "unit": "m/s", "choices": [],
+     "min": 0.0, "max": 1e300, "description": "open-ended, as the engine marks it"},
+]  # fmt: skip
+
+
+@pytest.fixture
+def fake_engine(monkeypatch):
+    """A stand-in ``swarmnav._core`` that lists a few controller parameters."""
+    fake = types.ModuleType("swarmnav._core")
+    fake.controller_parameters = lambda: copy.deepcopy(FAKE_PARAMETERS)
+    monkeypatch.setitem(sys.modules, "swarmnav._core", fake)
+    monkeypatch.setattr(swarmnav, "_core", fake, raising=False)
+
+
+def test_spec_start_examples_are_accepted(no_engine):
+    for kind, count in (("grid", 9), ("positions", 2), ("random", 9)):
+        s = parse_scenario(yaml.safe_load(spec_doc_with_start(SPEC_STARTS[kind], count)))
+        assert s.groups[0].start.kind == kind
+        assert len(s.robot_table()) == count
+        assert s.controller == {"d_formation": 4.0}
+
+
+def test_spec_obstacle_examples_are_accepted(no_engine):
+    s = parse_scenario(yaml.safe_load(SPEC_DOCUMENT), overrides=["groups[0].start.grid.center=[-30, 0]"])
+    assert [o.kind for o in s.obstacles] == ["circle", "box", "polygon", "wall"]
+    assert [spec["kind"] for spec in s.obstacle_specs()] == ["circle", "polygon", "polygon", "wall"]
+    assert s.name == "paper-wall" and s.description == "free text"
+    assert s.world.dt == 0.03 and s.world.duration == 120 and s.world.seed == 0
+
+
+def test_spec_document_as_written(no_engine):
+    # The example's polygon covers the grid's corner robot at (0, 0): rejected, by name.
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(yaml.safe_load(SPEC_DOCUMENT))
+    assert info.value.path == ("groups", 0, "start")
+    assert "of group 'swarm'" in info.value.reason and "overlaps obstacles[2] (polygon)" in info.value.reason
+
+
+# --- a small valid document, and bad variants of it ---------------------------------------
+
+
+def base_doc() -> dict:
+    return {
+        "name": "test",
+        "world": {"dt": 0.03, "duration": 60, "seed": 0},
+        "groups": [
+            {
+                "name": "swarm",
+                "count": 9,
+                "target": [20, 0],
+                "start": {"grid": {"center": [0, 0], "spacing": 2, "columns": 3}},
+            }
+        ],
+    }
+
+
+def test_defaults():
+    s = parse_scenario({"name": "d", "groups": [{"name": "g", "count": 1, "target": [5, 0],
+                                                 "start": {"positions": [[0, 0]]}}]})  # fmt: skip
+    assert s.world.model_dump() == {
+        "dt": 0.03, "duration": 120.0, "seed": 0, "threads": None, "record_every": 1,
+        "line_of_sight": True, "max_record_bytes": 4 * 2**30,
+    }  # fmt: skip
+    assert s.robot.model_dump() == {"radius": 0.25, "max_speed": 2.0, "vision_radius": 4.0, "rays": 32}
+    group = s.groups[0]
+    assert (group.goal_radius, group.start.jitter) == (2.0, 0.0)
+    assert (group.radius, group.max_speed, group.vision_radius, group.rays) == (0.25, 2.0, 4.0, 32)
+    assert s.obstacles == [] and s.controller == {} and s.version == 1 and s.description is None
+    assert s.source == "<dict>"
+
+
+DELETE = object()
+
+
+def edited(edits: dict) -> dict:
+    """base_doc() with ``{path_tuple: value}`` set (DELETE removes the key)."""
+    doc = base_doc()
+    for path, value in edits.items():
+        node = doc
+        for key in path[:-1]:
+            node = node.setdefault(key, {}) if isinstance(node, dict) else node[key]
+        if value is DELETE:
+            del node[path[-1]]
+        elif isinstance(node, list) and path[-1] == len(node):
+            node.append(value)  # a new list entry
+        else:
+            node[path[-1]] = value
+    return doc
+
+
+Y = yaml.safe_load  # YAML's own reading of a value: Y("1e3") is the text "1e3"
+GRID = {"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}
+FAR = [[30, 10], [32, 10], [32, 12], [30, 12]]  # a square well away from robots and target
+NINE_GON = [[31 + math.cos(a), 11 + math.sin(a)] for a in np.linspace(0, 2 * math.pi, 9, endpoint=False)]
+
+BAD_DOCUMENTS = [
+    # (id, edits, key path, reason substring)
+    ("unknown-top-key", {("obstacle",): []}, "obstacle", "unknown key 'obstacle' (did you mean 'obstacles'?)"),
+    ("misspelt-group-key", {("groups", 0, "strat"): GRID, ("groups", 0, "start"): DELETE},
+     "groups[0].strat", "did you mean 'start'?"),
+    ("misspelt-world-key", {("world", "sede"): 3}, "world.sede", "did you mean 'seed'?"),
+    ("missing-name", {("name",): DELETE}, "name", "required key is missing"),
+    ("missing-target", {("groups", 0, "target"): DELETE}, "groups[0].target", "missing"),
+    ("name-not-text", {("name",): 123}, "name", "expected text, got the number 123"),
+    ("name-empty", {("name",): " "}, "name", "must not be empty"),
+    ("count-text", {("groups", 0, "count"): "nine"}, "groups[0].count", "expected an integer"),
+    ("dt-1e3", {("world", "dt"): Y("1e3")}, "world.dt", "write 1.0e+3 or 1000"),
+    ("dt-1.0e3", {("world", "dt"): Y("1.0e3")}, "world.dt", "write 1.0e+3 or 1000"),
+    ("dt-5e-3", {("world", "dt"): Y("5e-3")}, "world.dt", "write 5.0e-3 or 0.005"),
+    ("max-speed-no", {("robot",): {"max_speed": Y("no")}}, "robot.max_speed", "got the boolean false"),
+    ("count-yes", {("groups", 0, "count"): Y("yes")}, "groups[0].count", "boolean true"),
+    ("dt-nan", {("world", "dt"): Y(".nan")}, "world.dt", "must be a finite number (got .nan)"),
+    ("radius-inf", {("robot",): {"radius": Y(".inf")}}, "robot.radius", "finite number (got .inf)"),
+    ("target-nan", {("groups", 0, "target"): [Y(".nan"), 0]}, "groups[0].target[0]", "finite"),
+    ("radius-zero", {("robot",): {"radius": 0}}, "robot.radius", "must be > 0 (got 0)"),
+    ("group-radius-negative", {("groups", 0, "radius"): -0.5}, "groups[0].radius", "must be > 0 (got -0.5)"),
+    ("speed-zero", {("robot",): {"max_speed": 0}}, "robot.max_speed", "must be > 0"),
+    ("vision-negative", {("groups", 0, "vision_radius"): -4}, "groups[0].vision_radius", "must be > 0"),
+    ("rays-too-few", {("robot",): {"rays": 2}}, "robot.rays", "must be >= 3 (got 2)"),
+    ("rays-too-many", {("robot",): {"rays": 2000}}, "robot.rays", "must be <= 1024"),
+    ("rays-float", {("robot",): {"rays": 32.0}}, "robot.rays", "expected an integer, got the number 32.0: write 32"),
+    ("dt-zero", {("world", "dt"): 0}, "world.dt", "must be > 0 (got 0)"),
+    ("duration-negative", {("world", "duration"): -1}, "world.duration", "must be > 0 (got -1)"),
+    ("duration-below-a-step", {("world", "duration"): 0.01}, "world.duration", "shorter than one step"),
+    ("goal-radius-zero", {("groups", 0, "goal_radius"): 0}, "groups[0].goal_radius", "must be > 0"),
+    ("count-zero", {("groups", 0, "count"): 0}, "groups[0].count", "must be >= 1 (got 0)"),
+    ("spacing-negative", {("groups", 0, "start", "grid", "spacing"): -1},
+     "groups[0].start.grid.spacing", "must be > 0 (got -1)"),
+    ("columns-zero", {("groups", 0, "start", "grid", "columns"): 0}, "groups[0].start.grid.columns", ">= 1"),
+    ("jitter-negative", {("groups", 0, "start", "jitter"): -0.1}, "groups[0].start.jitter", "must be >= 0"),
+    ("target-three-numbers", {("groups", 0, "target"): [1, 2, 3]}, "groups[0].target",
+     "expected a point [x, y], got 3 items"),
+    ("target-far-away", {("groups", 0, "target"): [1e7, 0]}, "groups[0].target[0]", "within ±1e6 m"),
+    ("start-two-kinds", {("groups", 0, "start", "positions"): [[0, 0]]}, "groups[0].start",
+     "exactly one of grid, positions, random (got grid, positions)"),
+    ("start-no-kind", {("groups", 0, "start"): {"jitter": 0.1}}, "groups[0].start", "(got none)"),
+    ("positions-length", {("groups", 0, "start"): {"positions": [[0, 0], [2, 0]]}},
+     "groups[0].start.positions", "has 2 positions but the group's count is 9"),
+    ("random-separation-below-diameter",
+     {("groups", 0, "start"): {"random": {"center": [0, 0], "size": [20, 20], "min_separation": 0.3}}},
+     "groups[0].start.random.min_separation", "at least twice the robot radius"),
+    ("random-no-room",
+     {("groups", 0, "start"): {"random": {"center": [0, 0], "size": [2, 2], "min_separation": 1.0}}},
+     "groups[0].start.random", "cannot place 9 robots"),
+    ("polygon-2-points", {("obstacles",): [{"polygon": {"points": FAR[:2]}}]},
+     "obstacles[0].polygon.points", "3 to 8 points (got 2)"),
+    ("polygon-9-points", {("obstacles",): [{"polygon": {"points": NINE_GON}}]},
+     "obstacles[0].polygon.points", "3 to 8 points (got 9)"),
+    ("polygon-collinear", {("obstacles",): [{"polygon": {"points": [[30, 10], [31, 10], [32, 10], [31, 12]]}}]},
+     "obstacles[0].polygon.points", "points[1] (31, 10) is collinear"),
+    ("polygon-duplicate", {("obstacles",): [{"polygon": {"points": [[30, 10], [32, 10], [32.002, 10.002], [31, 12]]}}]},
+     "obstacles[0].polygon.points", "count as duplicates"),
+    ("polygon-non-convex",
+     {("obstacles",): [{"polygon": {"points": [[30, 10], [34, 10], [32, 11], [34, 12], [30, 12]]}}]},
+     "obstacles[0].polygon.points", "not convex"),
+    ("polygon-self-intersecting", {("obstacles",): [{"polygon": {"points": [[30, 10], [32, 12], [32, 10], [30, 12]]}}]},
+     "obstacles[0].polygon.points", "self-intersecting"),
+    ("wall-one-point", {("obstacles",): [{"wall": {"points": [[30, 10]]}}]},
+     "obstacles[0].wall.points", "at least 2 points (got 1)"),
+    ("wall-points-too-close", {("obstacles",): [{"wall": {"points": [[30, 10], [30.001, 10]]}}]},
+     "obstacles[0].wall.points", "at least 0.005 m apart"),
+    ("wall-thickness-zero", {("obstacles",): [{"wall": {"points": FAR, "thickness": 0}}]},
+     "obstacles[0].wall.thickness", "must be >= 0.005 (got 0)"),
+    ("box-size-zero", {("obstacles",): [{"box": {"center": [30, 10], "size": [0, 1]}}]},
+     "obstacles[0].box.size[0]", "must be >= 0.005"),
+    ("circle-radius-negative", {("obstacles",): [{"circle": {"center": [30, 10], "radius": -1}}]},
+     "obstacles[0].circle.radius", "must be > 0 (got -1)"),
+    ("obstacle-two-kinds",
+     {("obstacles",): [{"circle": {"center": [30, 10], "radius": 1}, "box": {"center": [30, -10], "size": [1, 1]}}]},
+     "obstacles[0]", "exactly one of circle, box, polygon, wall (got circle, box)"),
+    ("obstacle-unknown-kind", {("obstacles",): [{"sphere": {"center": [30, 10]}}]},
+     "obstacles[0].sphere", "allowed here: circle, box, polygon, wall"),
+    ("obstacles-not-a-list", {("obstacles",): {"circle": {"center": [30, 10], "radius": 1}}},
+     "obstacles", "expected a list, got a mapping"),
+    ("robots-overlap", {("groups", 0, "start", "grid", "spacing"): 0.4}, "groups[0].start",
+     "robot 1 of group 'swarm' at (0.00, -0.40) overlaps robot 0 of group 'swarm' at (-0.40, -0.40)"),
+    ("robots-overlap-positions", {("groups", 0, "count"): 2, ("groups", 0, "start"): {"positions": [[0, 0], [0.3, 0]]}},
+     "groups[0].start.positions[1]", "overlaps robot 0"),
+    ("robot-inside-obstacle", {("obstacles",): [{"circle": {"center": [0, 0], "radius": 0.5}}]}, "groups[0].start",
+     "robot 4 of group 'swarm' at (0.00, 0.00) overlaps obstacles[0] (circle)"),
+    ("robot-touches-wall", {("obstacles",): [{"wall": {"points": [[-5, 2.3], [5, 2.3]], "thickness": 0.2}}]},
+     "groups[0].start", "robot 6 of group 'swarm' at (-2.00, 2.00) overlaps obstacles[0] (wall)"),
+    ("target-inside-obstacle", {("obstacles",): [{"box": {"center": [20, 0], "size": [1, 1]}}]},
+     "groups[0].target", "target (20.00, 0.00) of group 'swarm' is inside obstacles[0] (box)"),
+    ("empty-groups", {("groups",): []}, "groups", "needs at least one group"),
+    ("groups-not-a-list", {("groups",): {"name": "swarm"}}, "groups", "expected a list, got a mapping"),
+    ("group-not-a-mapping", {("groups",): ["swarm"]}, "groups[0]", "expected a mapping"),
+    ("duplicate-group-name", {("groups", 1): {"name": "swarm", "count": 1, "target": [20, 0],
+                                              "start": {"positions": [[10, 10]]}}},
+     "groups[1].name", "duplicate group name 'swarm' (also groups[0])"),
+    ("seed-negative", {("world", "seed"): -1}, "world.seed", "must be >= 0 (got -1)"),
+    ("seed-float", {("world", "seed"): 4.5}, "world.seed", "expected an integer, got the number 4.5"),
+    ("threads-zero", {("world", "threads"): 0}, "world.threads", "must be >= 1"),
+    ("record-every-zero", {("world", "record_every"): 0}, "world.record_every", "must be >= 1"),
+    ("line-of-sight-number", {("world", "line_of_sight"): 1}, "world.line_of_sight", "expected true or false"),
+    ("world-not-a-mapping", {("world",): 5}, "world", "expected a mapping (key: value), got the number 5"),
+    ("dt-too-large", {("world", "dt"): 0.2}, "world.dt", "moves 0.4 m per step, not less than its radius 0.25 m"),
+    ("dt-too-large-for-a-group", {("groups", 0, "max_speed"): 10}, "world.dt", "use dt < 0.025 s"),
+    ("recording-too-large", {("world", "duration"): 1e6, ("world", "max_record_bytes"): 10**9},
+     "world.record_every", "set world.record_every to at least 10"),
+    ("version-2", {("version",): 2}, "version", "unsupported schema version 2"),
+    ("controller-nan", {("controller",): {"d_formation": Y(".nan")}}, "controller.d_formation", "finite"),
+    ("controller-1e3", {("controller",): {"d_formation": Y("4e0")}}, "controller.d_formation", "write 4.0e+0 or 4"),
+    ("controller-list", {("controller",): {"d_formation": [4]}}, "controller.d_formation", "got a list"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("edits", "path", "reason"), [c[1:] for c in BAD_DOCUMENTS], ids=[c[0] for c in BAD_DOCUMENTS])
+def test_bad_document(no_engine, edits, path, reason):
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(edited(edits), source="bad.yaml")
+    err = info.value
+    assert str(err).startswith(f"bad.yaml: {path}: "), str(err)
+    assert reason in err.reason, str(err)
+    assert err.source == "bad.yaml" and scenario_module.format_path(err.path) == path
+
+
+def test_there_are_enough_bad_documents():
+    assert len(BAD_DOCUMENTS) >= 25
+
+
+def test_yaml_spellings_through_a_file(tmp_path, no_engine):
+    f = tmp_path / "s.yaml"
+    rest = yaml.safe_dump({k: v for k, v in base_doc().items() if k != "world"})
+    for snippet, path, reason in [
+        ("world: {dt: 1e3}", "world.dt", "write 1.0e+3 or 1000"),
+        ("robot: {max_speed: no}", "robot.max_speed", "boolean false"),
+        ("robot: {radius: .nan}", "robot.radius", "finite"),
+        ("robot: {vision_radius: .inf}", "robot.vision_radius", "finite"),
+    ]:
+        f.write_text(rest + snippet + "\n")
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(f)
+        assert str(info.value).startswith(f"{f}: {path}: ") and reason in info.value.reason
+    f.write_text(rest + "world: {dt: 1.0e-2}\n")
+    assert load_scenario(f).world.dt == 0.01  # the YAML 1.1 spelling of an exponent works
+
+
+def test_ints_are_accepted_as_floats_but_not_bools():
+    s = parse_scenario(edited({("world", "duration"): 60, ("robot",): {"radius": 1, "max_speed": 2}}))
+    assert isinstance(s.world.duration, float) and isinstance(s.robot.radius, float)
+    with pytest.raises(ScenarioError, match="boolean true"):
+        parse_scenario(edited({("robot",): {"radius": True}}))
+
+
+def test_several_problems_are_listed():
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(edited({("world", "dt"): 0, ("world", "seed"): -1}), source="x.yaml")
+    assert str(info.value).splitlines() == [
+        "x.yaml: world.dt: must be > 0 (got 0)",
+        "  also world.seed: must be >= 0 (got -1)",
+    ]
+
+
+def test_error_is_a_picklable_value_error():
+    err = ScenarioError("a.yaml", ("groups", 0, "start", "grid", "spacing"), "must be > 0 (got -1)")
+    assert isinstance(err, ValueError)
+    assert str(err) == "a.yaml: groups[0].start.grid.spacing: must be > 0 (got -1)"
+    again = pickle.loads(pickle.dumps(err))
+    assert (again.source, again.path, again.reason, str(again)) == (err.source, err.path, err.reason, str(err))
+
+
+# --- file-level errors --------------------------------------------------------------------
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ScenarioError, match=r"nope\.yaml: cannot read the scenario file: No such file"):
+        load_scenario(tmp_path / "nope.yaml")
+
+
+def test_directory_and_binary_file(tmp_path):
+    with pytest.raises(ScenarioError, match="cannot read"):
+        load_scenario(tmp_path)
+    (tmp_path / "bin.yaml").write_bytes(b"name: \xff\xfe\n")
+    with pytest.raises(ScenarioError, match="cannot read"):
+        load_scenario(tmp_path / "bin.yaml")
+
+
+def test_yaml_syntax_error_names_the_line(tmp_path):
+    f = tmp_path / "broken.yaml"
+    f.write_text("name: x\ngroups:\n  - name: a\n    count: [1, 2\n    target: [0, 0]\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(f)
+    assert info.value.source == str(f) and info.value.path == ()
+    assert info.value.reason.startswith("YAML syntax error at line 5, column 11")
+
+
+def test_duplicate_key_is_an_error(tmp_path):
+    f = tmp_path / "dup.yaml"
+    f.write_text("name: x\nworld:\n  dt: 0.03\n  dt: 0.05\n")
+    with pytest.raises(ScenarioError, match=r"the key 'dt' is given twice \(first at line 3\)"):
+        load_scenario(f)
+
+
+@pytest.mark.parametrize(
+    ("text", "got"), [("- a\n- b\n", "a list"), ("just text\n", "the text"), ("", "an empty document")]
+)
+def test_top_level_not_a_mapping(tmp_path, text, got):
+    f = tmp_path / "top.yaml"
+    f.write_text(text)
+    with pytest.raises(ScenarioError, match=f"top level must be a mapping .*got {got}"):
+        load_scenario(f)
+
+
+def test_parse_rejects_non_mapping():
+    with pytest.raises(ScenarioError, match="^<dict>: the top level must be a mapping"):
+        parse_scenario(["name"])
+
+
+# --- start layouts ------------------------------------------------------------------------
+
+
+def positions_of(start: dict, count: int, seed: int = 0, **group) -> np.ndarray:
+    doc = edited({("groups", 0, "start"): start, ("groups", 0, "count"): count, ("world", "seed"): seed})
+    doc["groups"][0].update(group)
+    return parse_scenario(doc).robot_table().position
+
+
+def test_grid_3_columns():
+    pos = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}, 9)
+    expected = [(x, y) for y in (-2, 0, 2) for x in (-2, 0, 2)]  # rows from the lowest y, along x
+    assert pos.tolist() == [list(map(float, p)) for p in expected]
+
+
+def test_grid_4_columns_off_centre():
+    pos = positions_of({"grid": {"center": [5, -1], "spacing": 2, "columns": 4}}, 12)
+    expected = [(5 + x, -1 + y) for y in (-2, 0, 2) for x in (-3, -1, 1, 3)]
+    np.testing.assert_allclose(pos, expected)
+
+
+def test_grid_partial_last_row_is_left_aligned():
+    pos = positions_of({"grid": {"center": [0, 0], "spacing": 1, "columns": 4}}, 10)
+    np.testing.assert_allclose(pos[:4], [[-1.5, -1], [-0.5, -1], [0.5, -1], [1.5, -1]])
+    np.testing.assert_allclose(pos[8:], [[-1.5, 1], [-0.5, 1]])
+
+
+def test_grid_fewer_robots_than_columns_is_centred():
+    pos = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}, 2)
+    np.testing.assert_allclose(pos, [[-1, 0], [1, 0]])
+
+
+def test_positions_are_taken_as_given():
+    pos = positions_of({"positions": [[0, 0], [2, 0], [-1.5, 3]]}, 3)
+    assert pos.tolist() == [[0, 0], [2, 0], [-1.5, 3]]
+
+
+def test_jitter_is_bounded_and_seeded():
+    grid = {"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}
+    plain = positions_of(grid, 9)
+    a = positions_of({**grid, "jitter": 0.3}, 9, seed=1)
+    assert np.all(np.abs(a - plain) <= 0.3) and np.any(np.abs(a - plain) > 0.1)
+    np.testing.assert_array_equal(a, positions_of({**grid, "jitter": 0.3}, 9, seed=1))
+    assert not np.allclose(a, positions_of({**grid, "jitter": 0.3}, 9, seed=2))
+
+
+def test_random_start_is_seeded_spaced_and_clear():
+    start = {"random": {"center": [0, 0], "size": [8, 8], "min_separation": 1.0}}
+    doc = edited({("groups", 0, "start"): start, ("groups", 0, "count"): 20,
+                  ("obstacles",): [{"circle": {"center": [0, 0], "radius": 1.5}}]})  # fmt: skip
+    pos = parse_scenario(doc).robot_table().position
+    assert np.all(np.abs(pos) <= 4)
+    gaps = np.hypot(*(pos[:, None] - pos[None]).transpose(2, 0, 1))[np.triu_indices(20, 1)]
+    assert gaps.min() >= 1.0
+    assert np.all(np.hypot(*pos.T) >= 1.5 + 0.25)
+    np.testing.assert_array_equal(pos, parse_scenario(doc).robot_table().position)
+    other = parse_scenario(doc, overrides=["world.seed=7"]).robot_table().position
+    assert not np.allclose(pos, other)
+
+
+def test_random_start_keeps_clear_of_earlier_groups():
+    random = {"random": {"center": [0, 0], "size": [7, 7], "min_separation": 0.5}}
+    doc = edited({("groups", 1): {"name": "late", "count": 30, "target": [-20, 0], "start": random}})
+    table = parse_scenario(doc).robot_table()
+    first, late = table.position[table.group == 0], table.position[table.group == 1]
+    assert np.hypot(*(late[:, None] - first[None]).transpose(2, 0, 1)).min() >= 0.5
+
+
+def test_jitter_does_not_move_the_random_draws():
+    # Placement and jitter use separate streams: jitter only adds a small offset.
+    random = {"random": {"center": [0, 0], "size": [20, 20], "min_separation": 1.0}}
+    plain = positions_of(random, 9)
+    assert np.abs(positions_of({**random, "jitter": 0.01}, 9) - plain).max() <= 0.01
+
+
+def test_seed_derivation_is_the_documented_one():
+    pos = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}, "jitter": 0.3}, 9, seed=5)
+    rng = np.random.default_rng(np.random.SeedSequence([5, 0, 1]))
+    offsets = rng.uniform(-0.3, 0.3, size=(9, 2))
+    grid = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}, 9)
+    np.testing.assert_allclose(pos, grid + offsets)
+
+
+def test_grid_spaced_exactly_two_radii_is_accepted():
+    pos = positions_of({"grid": {"center": [0.1, 0.7], "spacing": 0.5, "columns": 7}}, 49)
+    assert pos.shape == (49, 2)
+
+
+# --- overrides ----------------------------------------------------------------------------
+
+
+def test_overrides_set_values():
+    s = parse_scenario(base_doc(), overrides=["world.seed=4", "controller.d_formation=3.5",
+                                              "groups.0.count=5", "groups[0].start.grid.center=[1, 2]"])  # fmt: skip
+    assert s.world.seed == 4 and s.controller == {"d_formation": 3.5}
+    assert s.groups[0].count == 5 and s.groups[0].start.grid.center == (1.0, 2.0)
+    assert len(s.robot_table()) == 5
+
+
+def test_apply_overrides_copies_and_creates():
+    doc = base_doc()
+    out = apply_overrides(doc, ["robot.radius=0.3", "groups[0].name=other"], "x.yaml")
+    assert out["robot"] == {"radius": 0.3} and out["groups"][0]["name"] == "other"
+    assert doc == base_doc()  # the input is not touched
+    assert apply_overrides(doc, "world.seed=9", "x.yaml")["world"]["seed"] == 9  # one string = one override
+
+
+def test_overrides_are_validated_and_named():
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(base_doc(), source="f.yaml", overrides=["world.dt=1e3"])
+    assert str(info.value).startswith("f.yaml: world.dt: expected a number")
+    assert "1.0e+3 or 1000" in info.value.reason and "(set by override 'world.dt=1e3')" in info.value.reason
+    with pytest.raises(ScenarioError, match=r"world\.dt: too large.*set by override 'world\.dt=0\.5'"):
+        parse_scenario(base_doc(), overrides=["world.dt=0.5"])
+    with pytest.raises(ScenarioError, match=r"world\.sed: unknown key 'sed' \(did you mean 'seed'\?\)"):
+        parse_scenario(base_doc(), overrides=["world.sed=1"])
+
+
+@pytest.mark.parametrize(
+    ("override", "path", "reason"),
+    [
+        ("world.seed", "", "override 'world.seed' must look like KEY.PATH=VALUE"),
+        ("=4", "", "must look like KEY.PATH=VALUE"),
+        ("world..seed=4", "", "must look like KEY.PATH=VALUE"),
+        ("groups[x].count=1", "", "must look like KEY.PATH=VALUE"),
+        ("0.count=1", "", "must look like KEY.PATH=VALUE"),
+        (42, "", "override 42 must look like"),
+        ("world.seed=", "world.seed", "gives no value after '='"),
+        ("world.seed=[1,", "world.seed", "YAML syntax error"),
+        ("groups.3.count=1", "groups[3]", "groups is a list of 1, it has no entry 3"),
+        ("world.dt.x=1", "world.dt", "world.dt is the number 0.03, not a mapping or list"),
+    ],
+)
+def test_bad_override(override, path, reason):
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(base_doc(), source="f.yaml", overrides=[override])
+    assert scenario_module.format_path(info.value.path) == path
+    assert reason in info.value.reason and str(info.value).startswith("f.yaml: ")
+
+
+def test_load_scenario_with_overrides(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text(yaml.safe_dump(base_doc()))
+    s = load_scenario(f, overrides=["world.seed=3"])
+    assert s.world.seed == 3 and s.source == str(f)
+
+
+# --- controller parameters ------------------------------------------------------------------
+
+
+def test_controller_accepts_anything_scalar_without_engine(no_engine):
+    s = parse_scenario(edited({("controller",): {"made_up": 1, "flag": True, "mode": "x", "gain": 2.5}}))
+    assert s.controller == {"made_up": 1, "flag": True, "mode": "x", "gain": 2.5}
+    with pytest.raises(ScenarioError, match=r"controller\.kind: must be one of"):
+        parse_scenario(edited({("controller",): {"kind": "rvo"}}))
+
+
+def test_controller_against_the_real_engine():
+    core = pytest.importorskip("swarmnav._core")
+    names = [p["name"] for p in core.controller_parameters()]
+    assert "d_formation" in names  # SPEC section 6 names it
+    s = parse_scenario(edited({("controller",): {"d_formation": 3, "kind": "paper"}}))
+    assert s.controller == {"d_formation": 3.0, "kind": "paper"}
+    with pytest.raises(ScenarioError, match=r"controller\.d_formaton: .*did you mean 'd_formation'"):
+        parse_scenario(edited({("controller",): {"d_formaton": 3}}))
+
+
+def test_controller_checked_against_engine(fake_engine):
+    s = parse_scenario(edited({("controller",): {"d_formation": 3, "group_force": "olfati", "keep_side": False,
+                                                  "kind": "potential_field"}}))  # fmt: skip
+    assert s.controller == {"d_formation": 3.0, "group_force": "olfati", "keep_side": False, "kind": "potential_field"}
+    assert isinstance(s.controller["d_formation"], float)
+
+
+@pytest.mark.parametrize(
+    ("controller", "reason"),
+    [
+        ({"d_formaton": 3}, "unknown controller parameter 'd_formaton'; did you mean 'd_formation'?"),
+        ({"zzz": 3}, "known: d_formation, group_force, keep_side"),
+        ({"d_formation": 25}, "must be within [0, 20] m (got 25)"),
+        ({"d_formation": True}, "expected a number, got the boolean true"),
+        ({"d_formation": "far"}, "expected a number, got the text 'far'"),
+        ({"group_force": "signd"}, "must be one of signed, literal, olfati; got 'signd' (did you mean 'signed'?)"),
+        ({"keep_side": 1}, "expected true or false, got the number 1"),
+        ({"trap_speed": -1}, "must be >= 0 m/s (got -1)"),
+        ({"kind": "potential"}, "must be one of paper, potential_field, target_only; got 'potential' (did you mean"),
+    ],
+)
+def test_bad_controller(fake_engine, controller, reason):
+    key = next(iter(controller))
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(edited({("controller",): controller}), source="c.yaml")
+    assert info.value.path == ("controller", key)
+    assert reason in info.value.reason
+
+
+# --- the scenario object ------------------------------------------------------------------
+
+
+def two_group_doc() -> dict:
+    return edited({
+        ("groups", 0, "radius"): 0.3,
+        ("groups", 1): {"name": "blue", "count": 2, "target": [-10, 5], "goal_radius": 1.0, "rays": 16,
+                        "max_speed": 1.5, "start": {"positions": [[10, 10], [12, 10]]}},
+        ("obstacles",): [{"circle": {"center": [6, 6], "radius": 1}},
+                         {"box": {"center": [6, -6], "size": [2, 4], "angle": 90}},
+                         {"polygon": {"points": [[-6, -6], [-6, -4], [-4, -4], [-4, -6]]}},  # clockwise
+                         {"wall": {"points": [[-8, 8], [-8, 10], [-6, 10]], "thickness": 0.3}}],
+        ("controller",): {"d_formation": 4},
+    })  # fmt: skip
+
+
+def test_robot_table(no_engine):
+    t = parse_scenario(two_group_doc()).robot_table()
+    assert len(t) == 11
+    assert t.position.shape == (11, 2) and t.position.dtype == np.float64
+    assert t.target.shape == (11, 2) and t.rays.dtype.kind == "i" and t.group.dtype.kind == "i"
+    assert t.group.tolist() == [0] * 9 + [1] * 2
+    assert t.radius.tolist() == [0.3] * 9 + [0.25] * 2
+    assert t.max_speed.tolist() == [2.0] * 9 + [1.5] * 2
+    assert t.vision_radius.tolist() == [4.0] * 11
+    assert t.rays.tolist() == [32] * 9 + [16] * 2
+    assert t.goal_radius.tolist() == [2.0] * 9 + [1.0] * 2
+    assert t.target.tolist() == [[20, 0]] * 9 + [[-10, 5]] * 2
+    assert t.position[9:].tolist() == [[10, 10], [12, 10]]
+
+
+def test_robot_table_is_a_fresh_copy():
+    s = parse_scenario(base_doc())
+    s.robot_table().position[:] = 99
+    assert s.robot_table().position.max() == 2
+
+
+def test_obstacle_specs(no_engine):
+    specs = parse_scenario(two_group_doc()).obstacle_specs()
+    assert [spec["index"] for spec in specs] == [0, 1, 2, 3]
+    assert specs[0] == {"kind": "circle", "center": (6.0, 6.0), "radius": 1.0, "index": 0}
+    box = specs[1]
+    assert box["kind"] == "polygon" and len(box["points"]) == 4
+    np.testing.assert_allclose(box["points"], [[8, -7], [8, -5], [4, -5], [4, -7]], atol=1e-12)
+    polygon = specs[2]
+    assert polygon["points"] == [(-4.0, -6.0), (-4.0, -4.0), (-6.0, -4.0), (-6.0, -6.0)]
+    for spec in specs[1:3]:
+        assert geometry.signed_area(spec["points"]) > 0  # counter-clockwise
+        assert all(isinstance(c, float) for p in spec["points"] for c in p)
+    wall = {"kind": "wall", "points": [(-8.0, 8.0), (-8.0, 10.0), (-6.0, 10.0)], "thickness": 0.3, "index": 3}
+    assert specs[3] == wall
+
+
+def test_to_dict_round_trips(no_engine):
+    s = parse_scenario(two_group_doc(), source="two.yaml")
+    d = s.to_dict()
+    assert json.loads(json.dumps(d)) == d
+    again = parse_scenario(d)
+    assert again == s and again.to_dict() == d
+    np.testing.assert_array_equal(again.robot_table().position, s.robot_table().position)
+    # Fully defaulted: every group carries its resolved robot keys; only the chosen start
+    # and obstacle kinds appear.
+    assert d["groups"][0]["radius"] == 0.3 and d["groups"][1]["vision_radius"] == 4.0
+    assert d["groups"][1]["start"] == {"positions": [[10.0, 10.0], [12.0, 10.0]], "jitter": 0.0}
+    assert [list(o) for o in d["obstacles"]] == [["circle"], ["box"], ["polygon"], ["wall"]]
+    assert d["world"]["max_record_bytes"] == 4 * 2**30 and d["version"] == 1
+
+
+def test_scenario_is_frozen():
+    s = parse_scenario(base_doc())
+    with pytest.raises(Exception):
+        s.name = "other"
+    with pytest.raises(Exception):
+        s.world.dt = 1.0
+
+
+@pytest.mark.parametrize("module", ["swarmnav.scenario.overrides", "swarmnav.scenario.loading"])
+def test_docstring_examples(module):
+    results = doctest.testmod(importlib.import_module(module), raise_on_error=False)
+    assert results.attempted > 0 and results.failed == 0
+
+
+def test_large_crowd_validates_quickly():
+    n = 100_000
+    doc = {"name": "crowd", "world": {"duration": 10, "record_every": 10},
+           "groups": [{"name": "g", "count": n, "target": [400, 0], "start":
+                       {"grid": {"center": [0, 0], "spacing": 0.6, "columns": 400}, "jitter": 0.04}}],
+           "obstacles": [{"circle": {"center": [300, 0], "radius": 3}},
+                         {"wall": {"points": [[200, -50], [200, 50]]}}]}  # fmt: skip
+    t0 = time.perf_counter()
+    assert len(parse_scenario(doc).robot_table()) == n
+    doc["groups"][0]["start"]["grid"]["spacing"] = 0.51  # jitter now makes some overlap
+    with pytest.raises(ScenarioError, match="overlaps robot"):
+        parse_scenario(doc)
+    assert time.perf_counter() - t0 < 10
+
+
+# --- geometry -----------------------------------------------------------------------------
+
+
+def test_signed_distances():
+    np.testing.assert_allclose(geometry.signed_distance_circle([[0, 0], [3, 4]], (0, 0), 1), [-1, 4])
+    square = geometry.box_corners((0, 0), (2, 2))
+    for verts in (square, square[::-1]):  # either orientation
+        np.testing.assert_allclose(geometry.signed_distance_polygon([[0, 0], [0.5, 0], [3, 0], [2, 2]], verts),
+                                   [-1, -0.5, 2, math.sqrt(2)])  # fmt: skip
+    # An L-shaped wall: the square caps close the outer corner at (-0.1, 2.1).
+    wall = [[0, 0], [0, 2], [2, 2]]
+    np.testing.assert_allclose(geometry.signed_distance_wall([[-0.1, 2.1], [0, 1], [0.3, 1], [2.15, 2]], wall, 0.2),
+                               [0, -0.1, 0.2, 0.05], atol=1e-12)  # fmt: skip
+
+
+def test_wall_segment_boxes_have_square_caps():
+    (box,) = geometry.wall_segment_boxes([[0, 0], [4, 0]], 0.2)
+    np.testing.assert_allclose(box, [[-0.1, -0.1], [4.1, -0.1], [4.1, 0.1], [-0.1, 0.1]], atol=1e-12)
+
+
+def test_close_pairs_matches_brute_force():
+    rng = np.random.default_rng(3)
+    pts = np.concatenate([rng.uniform(0, 10, (800, 2)), np.zeros((5, 2))])  # some coincide
+    found = set()
+    for i, j in geometry.close_pairs(pts, 0.4, chunk=300):
+        assert np.all(i < j)
+        found |= set(zip(i.tolist(), j.tolist()))
+    d = np.hypot(*(pts[:, None] - pts[None]).transpose(2, 0, 1))
+    assert found == {(i, j) for i, j in zip(*np.nonzero(d < 0.4)) if i < j}
+
+
+# --- the project's scenario files ---------------------------------------------------------
+
+SCENARIO_FILES = sorted((REPO / "scenarios").glob("*.yaml"))
+
+
+def test_scenario_files_exist():
+    names = {f.name for f in SCENARIO_FILES}
+    assert {"paper-wall.yaml", "paper-corridor.yaml", "paper-c-shape.yaml", "open-field.yaml"} <= names
+
+
+@pytest.mark.parametrize("path", SCENARIO_FILES, ids=lambda p: p.name)
+def test_scenario_file_loads(path, no_engine):
+    s = load_scenario(path)
+    assert s.name == path.stem
+    assert s.description and "\n" not in s.description
+    assert parse_scenario(s.to_dict()) == s
+
+
+@pytest.mark.parametrize(
+    ("name", "count", "columns", "target", "obstacles"),
+    [
+        ("paper-wall", 9, 3, (35, 0), [
+            {"box": {"center": [15.0, 0.0], "size": [0.5, 12.0], "angle": 0.0}},
+            {"circle": {"center": [24.0, 4.0], "radius": 1.5}},
+            {"circle": {"center": [24.0, -4.0], "radius": 1.5}}]),
+        ("paper-corridor", 12, 4, (29, 0), [
+            {"wall": {"points": [[10.1, 20.0], [10.1, 1.6], [20.0, 1.6]], "thickness": 0.2}},
+            {"wall": {"points": [[10.1, -20.0], [10.1, -1.6], [20.0, -1.6]], "thickness": 0.2}}]),
+        ("paper-c-shape", 9, 3, (-22, 0), [
+            {"wall": {"points": [[-6.0, 5.0], [-12.0, 5.0], [-12.0, -5.0], [-6.0, -5.0]], "thickness": 0.4}}]),
+        ("open-field", 9, 3, (20, 0), []),
+    ],
+)  # fmt: skip
+def test_scenario_file_matches_spec(name, count, columns, target, obstacles, no_engine):
+    s = load_scenario(REPO / "scenarios" / f"{name}.yaml")
+    (group,) = s.groups
+    assert (group.count, group.target, group.goal_radius, group.start.jitter) == (count, target, 2.0, 0.0)
+    assert group.start.grid.model_dump() == {"center": (0.0, 0.0), "spacing": 2.0, "columns": columns}
+    assert (s.world.dt, s.world.seed) == (0.03, 0)
+    assert s.world.duration == (60 if name == "open-field" else 120)
+    assert s.to_dict()["obstacles"] == obstacles
