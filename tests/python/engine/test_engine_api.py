@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import gc
 import json
-import os
-import signal
 import subprocess
 import sys
 import textwrap
@@ -29,7 +27,6 @@ import yaml
 import swarmnav
 from swarmnav import _core as core
 from swarmnav import cli
-from swarmnav.engine import build_world
 from swarmnav.scenario import parse_scenario
 
 REPO = Path(__file__).resolve().parents[3]
@@ -157,81 +154,7 @@ def test_run_result_matches_the_step_count():
 
 # --- Ctrl-C ----------------------------------------------------------------------------------
 
-LONG_RUN = """\
-name: long-open-run
-description: 100 robots head for a target 100 km away; about 90 s of work if nobody stops it
-world: {dt: 0.03, duration: 3000, seed: 0, record_every: 10}
-groups:
-  - name: swarm
-    count: 100
-    target: [100000, 0]
-    start:
-      grid: {center: [0, 0], spacing: 2.0, columns: 10}
-"""
-LONG_RUN_STEPS = 100000
-
-
-def _default_sigint():
-    # A shell that starts CI in the background leaves SIGINT ignored, and Python then keeps
-    # it ignored: give the child the default disposition so Python installs its handler.
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def _wait_for_cpu(pid: int, seconds: float, timeout: float) -> None:
-    """Until the process has used ``seconds`` of CPU time (the run is stepping: starting
-    Python and building the world take a fraction of that), or timeout. CPU time, not a
-    thread count or the wall clock: numpy's own threads appear at import, and a loaded
-    host stretches the start-up."""
-    tick = os.sysconf("SC_CLK_TCK")
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-        except FileNotFoundError:
-            return
-        if (int(fields[11]) + int(fields[12])) / tick >= seconds:  # utime + stime
-            return
-        time.sleep(0.05)
-
-
-@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
-def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_path):
-    scenario = tmp_path / "long.yaml"
-    scenario.write_text(LONG_RUN)
-    out = tmp_path / "out"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "swarmnav", "run", str(scenario), "--out", str(out), "--threads", "2", "--no-plot"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
-    )
-    try:
-        _wait_for_cpu(proc.pid, 2.0, timeout=60)  # the run is stepping
-        assert proc.poll() is None, "the run ended before it could be interrupted"
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=30)
-        took = time.monotonic() - sent
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
-    assert proc.returncode == 130, stderr
-    assert took < 5.0, f"took {took:.1f} s to stop after SIGINT"
-    assert "Traceback" not in stderr
-    assert "interrupted: partial run written to" in stderr
-    assert stderr.rstrip().endswith("swarmnav: interrupted")
-    metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["interrupted"] is True
-    assert 0 < metrics["steps"] < LONG_RUN_STEPS
-    assert metrics["success"] is False and metrics["robots"] == 100
-    with np.load(out / "trajectory.npz") as z:
-        positions, times = z["positions"], z["times"]
-    assert positions.shape == (metrics["steps"] // 10 + 1, 100, 2)
-    assert np.isfinite(positions).all()
-    assert times[-1] == pytest.approx((metrics["steps"] // 10) * 10 * 0.03)
-    run = swarmnav.load_run(out)  # a complete, readable run directory
-    assert run.metrics == metrics
-    leftovers = [p.name for p in out.iterdir() if p.name.startswith(".")]
-    assert leftovers == [], "temporary files left behind"
+from support.long_run import LONG_RUN, LONG_RUN_STEPS, _default_sigint  # noqa: E402
 
 
 _API_INTERRUPT = textwrap.dedent(

@@ -6,25 +6,23 @@ parameters, the tests put a stand-in module in its place (or make the import fai
 
 from __future__ import annotations
 
-import copy
 import doctest
 import importlib
 import json
 import math
 import pickle
-import sys
 import time
-import types
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
-import swarmnav
 from swarmnav.scenario import geometry
 from swarmnav import scenario as scenario_module
-from swarmnav.scenario import ScenarioError, apply_overrides, load_scenario, parse_scenario
+from swarmnav.scenario import ScenarioError, load_scenario, parse_scenario
+
+from support.scenario_documents import DELETE, base_doc, edited
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -76,34 +74,6 @@ def spec_doc_with_start(start_line: str, count: int) -> str:
     return text.split("obstacles:")[0] + "controller:\n  d_formation: 4.0\n"
 
 
-@pytest.fixture
-def no_engine(monkeypatch):
-    """Make ``from swarmnav import _core`` fail, as it does before the engine is built."""
-    monkeypatch.delattr(swarmnav, "_core", raising=False)
-    monkeypatch.setitem(sys.modules, "swarmnav._core", None)
-
-
-FAKE_PARAMETERS = [
-    {"name": "d_formation", "kind": "float", "default": 4.0, "unit": "m", "choices": [],
-     "min": 0.0, "max": 20.0, "description": "formation distance"},
-    {"name": "group_force", "kind": "choice", "default": "signed", "unit": "", "min": 0.0, "max": 0.0,
-     "choices": ["signed", "literal", "olfati"], "description": "reading of eq. 4"},
-    {"name": "keep_side", "kind": "bool", "default": True, "unit": "", "choices": [],
-     "min": 0.0, "max": 1.0, "description": "remember the avoidance side"},
-    {"name": "trap_speed", "kind": "float", "default": 0.3, "unit": "m/s", "choices": [],
-     "min": 0.0, "max": 1e300, "description": "open-ended, as the engine marks it"},
-]  # fmt: skip
-
-
-@pytest.fixture
-def fake_engine(monkeypatch):
-    """A stand-in ``swarmnav._core`` that lists a few controller parameters."""
-    fake = types.ModuleType("swarmnav._core")
-    fake.controller_parameters = lambda: copy.deepcopy(FAKE_PARAMETERS)
-    monkeypatch.setitem(sys.modules, "swarmnav._core", fake)
-    monkeypatch.setattr(swarmnav, "_core", fake, raising=False)
-
-
 def test_spec_start_examples_are_accepted(no_engine):
     for kind, count in (("grid", 9), ("positions", 2), ("random", 9)):
         s = parse_scenario(yaml.safe_load(spec_doc_with_start(SPEC_STARTS[kind], count)))
@@ -131,21 +101,6 @@ def test_spec_document_as_written(no_engine):
 # --- a small valid document, and bad variants of it ---------------------------------------
 
 
-def base_doc() -> dict:
-    return {
-        "name": "test",
-        "world": {"dt": 0.03, "duration": 60, "seed": 0},
-        "groups": [
-            {
-                "name": "swarm",
-                "count": 9,
-                "target": [20, 0],
-                "start": {"grid": {"center": [0, 0], "spacing": 2, "columns": 3}},
-            }
-        ],
-    }
-
-
 def test_defaults():
     s = parse_scenario({"name": "d", "groups": [{"name": "g", "count": 1, "target": [5, 0],
                                                  "start": {"positions": [[0, 0]]}}]})  # fmt: skip
@@ -159,25 +114,6 @@ def test_defaults():
     assert (group.radius, group.max_speed, group.vision_radius, group.rays) == (0.25, 2.0, 4.0, 32)
     assert s.obstacles == [] and s.controller == {} and s.version == 1 and s.description is None
     assert s.source == "<dict>"
-
-
-DELETE = object()
-
-
-def edited(edits: dict) -> dict:
-    """base_doc() with ``{path_tuple: value}`` set (DELETE removes the key)."""
-    doc = base_doc()
-    for path, value in edits.items():
-        node = doc
-        for key in path[:-1]:
-            node = node.setdefault(key, {}) if isinstance(node, dict) else node[key]
-        if value is DELETE:
-            del node[path[-1]]
-        elif isinstance(node, list) and path[-1] == len(node):
-            node.append(value)  # a new list entry
-        else:
-            node[path[-1]] = value
-    return doc
 
 
 Y = yaml.safe_load  # YAML's own reading of a value: Y("1e3") is the text "1e3"
@@ -399,202 +335,6 @@ def test_parse_rejects_non_mapping():
         parse_scenario(["name"])
 
 
-# --- start layouts ------------------------------------------------------------------------
-
-
-def positions_of(start: dict, count: int, seed: int = 0, **group) -> np.ndarray:
-    doc = edited({("groups", 0, "start"): start, ("groups", 0, "count"): count, ("world", "seed"): seed})
-    doc["groups"][0].update(group)
-    return parse_scenario(doc).robot_table().position
-
-
-def test_grid_3_columns():
-    pos = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}, 9)
-    expected = [(x, y) for y in (-2, 0, 2) for x in (-2, 0, 2)]  # rows from the lowest y, along x
-    assert pos.tolist() == [list(map(float, p)) for p in expected]
-
-
-def test_grid_4_columns_off_centre():
-    pos = positions_of({"grid": {"center": [5, -1], "spacing": 2, "columns": 4}}, 12)
-    expected = [(5 + x, -1 + y) for y in (-2, 0, 2) for x in (-3, -1, 1, 3)]
-    np.testing.assert_allclose(pos, expected)
-
-
-def test_grid_partial_last_row_is_left_aligned():
-    pos = positions_of({"grid": {"center": [0, 0], "spacing": 1, "columns": 4}}, 10)
-    np.testing.assert_allclose(pos[:4], [[-1.5, -1], [-0.5, -1], [0.5, -1], [1.5, -1]])
-    np.testing.assert_allclose(pos[8:], [[-1.5, 1], [-0.5, 1]])
-
-
-def test_grid_fewer_robots_than_columns_is_centred():
-    pos = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}, 2)
-    np.testing.assert_allclose(pos, [[-1, 0], [1, 0]])
-
-
-def test_positions_are_taken_as_given():
-    pos = positions_of({"positions": [[0, 0], [2, 0], [-1.5, 3]]}, 3)
-    assert pos.tolist() == [[0, 0], [2, 0], [-1.5, 3]]
-
-
-def test_jitter_is_bounded_and_seeded():
-    grid = {"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}
-    plain = positions_of(grid, 9)
-    a = positions_of({**grid, "jitter": 0.3}, 9, seed=1)
-    assert np.all(np.abs(a - plain) <= 0.3) and np.any(np.abs(a - plain) > 0.1)
-    np.testing.assert_array_equal(a, positions_of({**grid, "jitter": 0.3}, 9, seed=1))
-    assert not np.allclose(a, positions_of({**grid, "jitter": 0.3}, 9, seed=2))
-
-
-def test_random_start_is_seeded_spaced_and_clear():
-    start = {"random": {"center": [0, 0], "size": [8, 8], "min_separation": 1.0}}
-    doc = edited({("groups", 0, "start"): start, ("groups", 0, "count"): 20,
-                  ("obstacles",): [{"circle": {"center": [0, 0], "radius": 1.5}}]})  # fmt: skip
-    pos = parse_scenario(doc).robot_table().position
-    assert np.all(np.abs(pos) <= 4)
-    gaps = np.hypot(*(pos[:, None] - pos[None]).transpose(2, 0, 1))[np.triu_indices(20, 1)]
-    assert gaps.min() >= 1.0
-    assert np.all(np.hypot(*pos.T) >= 1.5 + 0.25)
-    np.testing.assert_array_equal(pos, parse_scenario(doc).robot_table().position)
-    other = parse_scenario(doc, overrides=["world.seed=7"]).robot_table().position
-    assert not np.allclose(pos, other)
-
-
-def test_random_start_keeps_clear_of_earlier_groups():
-    random = {"random": {"center": [0, 0], "size": [7, 7], "min_separation": 0.5}}
-    doc = edited({("groups", 1): {"name": "late", "count": 30, "target": [-20, 0], "start": random}})
-    table = parse_scenario(doc).robot_table()
-    first, late = table.position[table.group == 0], table.position[table.group == 1]
-    assert np.hypot(*(late[:, None] - first[None]).transpose(2, 0, 1)).min() >= 0.5
-
-
-def test_jitter_does_not_move_the_random_draws():
-    # Placement and jitter use separate streams: jitter only adds a small offset.
-    random = {"random": {"center": [0, 0], "size": [20, 20], "min_separation": 1.0}}
-    plain = positions_of(random, 9)
-    assert np.abs(positions_of({**random, "jitter": 0.01}, 9) - plain).max() <= 0.01
-
-
-def test_seed_derivation_is_the_documented_one():
-    pos = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}, "jitter": 0.3}, 9, seed=5)
-    rng = np.random.default_rng(np.random.SeedSequence([5, 0, 1]))
-    offsets = rng.uniform(-0.3, 0.3, size=(9, 2))
-    grid = positions_of({"grid": {"center": [0, 0], "spacing": 2, "columns": 3}}, 9)
-    np.testing.assert_allclose(pos, grid + offsets)
-
-
-def test_grid_spaced_exactly_two_radii_is_accepted():
-    pos = positions_of({"grid": {"center": [0.1, 0.7], "spacing": 0.5, "columns": 7}}, 49)
-    assert pos.shape == (49, 2)
-
-
-# --- overrides ----------------------------------------------------------------------------
-
-
-def test_overrides_set_values():
-    s = parse_scenario(base_doc(), overrides=["world.seed=4", "controller.d_formation=3.5",
-                                              "groups.0.count=5", "groups[0].start.grid.center=[1, 2]"])  # fmt: skip
-    assert s.world.seed == 4 and s.controller == {"d_formation": 3.5}
-    assert s.groups[0].count == 5 and s.groups[0].start.grid.center == (1.0, 2.0)
-    assert len(s.robot_table()) == 5
-
-
-def test_apply_overrides_copies_and_creates():
-    doc = base_doc()
-    out = apply_overrides(doc, ["robot.radius=0.3", "groups[0].name=other"], "x.yaml")
-    assert out["robot"] == {"radius": 0.3} and out["groups"][0]["name"] == "other"
-    assert doc == base_doc()  # the input is not touched
-    assert apply_overrides(doc, "world.seed=9", "x.yaml")["world"]["seed"] == 9  # one string = one override
-
-
-def test_overrides_are_validated_and_named():
-    with pytest.raises(ScenarioError) as info:
-        parse_scenario(base_doc(), source="f.yaml", overrides=["world.dt=1e3"])
-    assert str(info.value).startswith("f.yaml: world.dt: expected a number")
-    assert "1.0e+3 or 1000" in info.value.reason and "(set by override 'world.dt=1e3')" in info.value.reason
-    with pytest.raises(ScenarioError, match=r"world\.dt: too large.*set by override 'world\.dt=0\.5'"):
-        parse_scenario(base_doc(), overrides=["world.dt=0.5"])
-    with pytest.raises(ScenarioError, match=r"world\.sed: unknown key 'sed' \(did you mean 'seed'\?\)"):
-        parse_scenario(base_doc(), overrides=["world.sed=1"])
-
-
-@pytest.mark.parametrize(
-    ("override", "path", "reason"),
-    [
-        ("world.seed", "", "override 'world.seed' must look like KEY.PATH=VALUE"),
-        ("=4", "", "must look like KEY.PATH=VALUE"),
-        ("world..seed=4", "", "must look like KEY.PATH=VALUE"),
-        ("groups[x].count=1", "", "must look like KEY.PATH=VALUE"),
-        ("0.count=1", "", "must look like KEY.PATH=VALUE"),
-        (42, "", "override 42 must look like"),
-        ("world.seed=", "world.seed", "gives no value after '='"),
-        ("world.seed=[1,", "world.seed", "YAML syntax error"),
-        ("groups.3.count=1", "groups[3]", "groups is a list of 1, it has no entry 3"),
-        ("world.dt.x=1", "world.dt", "world.dt is the number 0.03, not a mapping or list"),
-    ],
-)
-def test_bad_override(override, path, reason):
-    with pytest.raises(ScenarioError) as info:
-        parse_scenario(base_doc(), source="f.yaml", overrides=[override])
-    assert scenario_module.format_path(info.value.path) == path
-    assert reason in info.value.reason and str(info.value).startswith("f.yaml: ")
-
-
-def test_load_scenario_with_overrides(tmp_path):
-    f = tmp_path / "s.yaml"
-    f.write_text(yaml.safe_dump(base_doc()))
-    s = load_scenario(f, overrides=["world.seed=3"])
-    assert s.world.seed == 3 and s.source == str(f)
-
-
-# --- controller parameters ------------------------------------------------------------------
-
-
-def test_controller_accepts_anything_scalar_without_engine(no_engine):
-    s = parse_scenario(edited({("controller",): {"made_up": 1, "flag": True, "mode": "x", "gain": 2.5}}))
-    assert s.controller == {"made_up": 1, "flag": True, "mode": "x", "gain": 2.5}
-    with pytest.raises(ScenarioError, match=r"controller\.kind: must be one of"):
-        parse_scenario(edited({("controller",): {"kind": "rvo"}}))
-
-
-def test_controller_against_the_real_engine():
-    core = pytest.importorskip("swarmnav._core")
-    names = [p["name"] for p in core.controller_parameters()]
-    assert "d_formation" in names  # SPEC section 6 names it
-    s = parse_scenario(edited({("controller",): {"d_formation": 3, "kind": "paper"}}))
-    assert s.controller == {"d_formation": 3.0, "kind": "paper"}
-    with pytest.raises(ScenarioError, match=r"controller\.d_formaton: .*did you mean 'd_formation'"):
-        parse_scenario(edited({("controller",): {"d_formaton": 3}}))
-
-
-def test_controller_checked_against_engine(fake_engine):
-    s = parse_scenario(edited({("controller",): {"d_formation": 3, "group_force": "olfati", "keep_side": False,
-                                                  "kind": "potential_field"}}))  # fmt: skip
-    assert s.controller == {"d_formation": 3.0, "group_force": "olfati", "keep_side": False, "kind": "potential_field"}
-    assert isinstance(s.controller["d_formation"], float)
-
-
-@pytest.mark.parametrize(
-    ("controller", "reason"),
-    [
-        ({"d_formaton": 3}, "unknown controller parameter 'd_formaton'; did you mean 'd_formation'?"),
-        ({"zzz": 3}, "known: d_formation, group_force, keep_side"),
-        ({"d_formation": 25}, "must be within [0, 20] m (got 25)"),
-        ({"d_formation": True}, "expected a number, got the boolean true"),
-        ({"d_formation": "far"}, "expected a number, got the text 'far'"),
-        ({"group_force": "signd"}, "must be one of signed, literal, olfati; got 'signd' (did you mean 'signed'?)"),
-        ({"keep_side": 1}, "expected true or false, got the number 1"),
-        ({"trap_speed": -1}, "must be >= 0 m/s (got -1)"),
-        ({"kind": "potential"}, "must be one of paper, potential_field, target_only; got 'potential' (did you mean"),
-    ],
-)
-def test_bad_controller(fake_engine, controller, reason):
-    key = next(iter(controller))
-    with pytest.raises(ScenarioError) as info:
-        parse_scenario(edited({("controller",): controller}), source="c.yaml")
-    assert info.value.path == ("controller", key)
-    assert reason in info.value.reason
-
-
 # --- the scenario object ------------------------------------------------------------------
 
 
@@ -690,77 +430,3 @@ def test_large_crowd_validates_quickly():
     with pytest.raises(ScenarioError, match="overlaps robot"):
         parse_scenario(doc)
     assert time.perf_counter() - t0 < 10
-
-
-# --- geometry -----------------------------------------------------------------------------
-
-
-def test_signed_distances():
-    np.testing.assert_allclose(geometry.signed_distance_circle([[0, 0], [3, 4]], (0, 0), 1), [-1, 4])
-    square = geometry.box_corners((0, 0), (2, 2))
-    for verts in (square, square[::-1]):  # either orientation
-        np.testing.assert_allclose(geometry.signed_distance_polygon([[0, 0], [0.5, 0], [3, 0], [2, 2]], verts),
-                                   [-1, -0.5, 2, math.sqrt(2)])  # fmt: skip
-    # An L-shaped wall: the square caps close the outer corner at (-0.1, 2.1).
-    wall = [[0, 0], [0, 2], [2, 2]]
-    np.testing.assert_allclose(geometry.signed_distance_wall([[-0.1, 2.1], [0, 1], [0.3, 1], [2.15, 2]], wall, 0.2),
-                               [0, -0.1, 0.2, 0.05], atol=1e-12)  # fmt: skip
-
-
-def test_wall_segment_boxes_have_square_caps():
-    (box,) = geometry.wall_segment_boxes([[0, 0], [4, 0]], 0.2)
-    np.testing.assert_allclose(box, [[-0.1, -0.1], [4.1, -0.1], [4.1, 0.1], [-0.1, 0.1]], atol=1e-12)
-
-
-def test_close_pairs_matches_brute_force():
-    rng = np.random.default_rng(3)
-    pts = np.concatenate([rng.uniform(0, 10, (800, 2)), np.zeros((5, 2))])  # some coincide
-    found = set()
-    for i, j in geometry.close_pairs(pts, 0.4, chunk=300):
-        assert np.all(i < j)
-        found |= set(zip(i.tolist(), j.tolist()))
-    d = np.hypot(*(pts[:, None] - pts[None]).transpose(2, 0, 1))
-    assert found == {(i, j) for i, j in zip(*np.nonzero(d < 0.4)) if i < j}
-
-
-# --- the project's scenario files ---------------------------------------------------------
-
-SCENARIO_FILES = sorted((REPO / "scenarios").glob("*.yaml"))
-
-
-def test_scenario_files_exist():
-    names = {f.name for f in SCENARIO_FILES}
-    assert {"paper-wall.yaml", "paper-corridor.yaml", "paper-c-shape.yaml", "open-field.yaml"} <= names
-
-
-@pytest.mark.parametrize("path", SCENARIO_FILES, ids=lambda p: p.name)
-def test_scenario_file_loads(path, no_engine):
-    s = load_scenario(path)
-    assert s.name == path.stem
-    assert s.description and "\n" not in s.description
-    assert parse_scenario(s.to_dict()) == s
-
-
-@pytest.mark.parametrize(
-    ("name", "count", "columns", "target", "obstacles"),
-    [
-        ("paper-wall", 9, 3, (35, 0), [
-            {"box": {"center": [15.0, 0.0], "size": [0.5, 12.0], "angle": 0.0}},
-            {"circle": {"center": [24.0, 4.0], "radius": 1.5}},
-            {"circle": {"center": [24.0, -4.0], "radius": 1.5}}]),
-        ("paper-corridor", 12, 4, (29, 0), [
-            {"wall": {"points": [[10.1, 20.0], [10.1, 1.6], [20.0, 1.6]], "thickness": 0.2}},
-            {"wall": {"points": [[10.1, -20.0], [10.1, -1.6], [20.0, -1.6]], "thickness": 0.2}}]),
-        ("paper-c-shape", 9, 3, (-22, 0), [
-            {"wall": {"points": [[-6.0, 5.0], [-12.0, 5.0], [-12.0, -5.0], [-6.0, -5.0]], "thickness": 0.4}}]),
-        ("open-field", 9, 3, (20, 0), []),
-    ],
-)  # fmt: skip
-def test_scenario_file_matches_spec(name, count, columns, target, obstacles, no_engine):
-    s = load_scenario(REPO / "scenarios" / f"{name}.yaml")
-    (group,) = s.groups
-    assert (group.count, group.target, group.goal_radius, group.start.jitter) == (count, target, 2.0, 0.0)
-    assert group.start.grid.model_dump() == {"center": (0.0, 0.0), "spacing": 2.0, "columns": columns}
-    assert (s.world.dt, s.world.seed) == (0.03, 0)
-    assert s.world.duration == (60 if name == "open-field" else 120)
-    assert s.to_dict()["obstacles"] == obstacles

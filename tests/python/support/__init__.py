@@ -1,0 +1,1 @@
+"""Helpers the Python tests share (on the path through pytest's ``pythonpath``)."""
