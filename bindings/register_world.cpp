@@ -1,4 +1,7 @@
 // The World: vectorised robot creation, zero-copy read-only state views, step(n) without the GIL.
+// Any Python thread may hold a world: one thread steps it at a time (a second stepper gets
+// RuntimeError), and every other call waits for the current chunk of steps (<= 50 ms) with
+// the GIL released, so it reads a committed state and cannot change the result.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
@@ -8,6 +11,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "swarmnav/shared_world.hpp"
 #include "swarmnav/world.hpp"
 
 namespace py = pybind11;
@@ -44,17 +48,61 @@ void checkLength(const char* what, py::ssize_t got, py::ssize_t want) {
                                 std::to_string(got));
 }
 
-/// Runs n steps with the GIL released, taking it back every 50 ms to honour Ctrl-C.
-std::int64_t stepWithSignals(World& w, std::int64_t n) {
+/// Runs f(world) holding the world's lock; waits for it with the GIL released (a stepping
+/// thread holds the lock without the GIL and must never wait for the GIL while holding it).
+template <class F>
+decltype(auto) guarded(SharedWorld& sw, F&& f) {
+  std::unique_lock<std::recursive_mutex> lock(sw.mutex(), std::try_to_lock);
+  if (!lock.owns_lock()) {
+    py::gil_scoped_release release;
+    lock.lock();
+  }
+  return std::forward<F>(f)(sw.unlocked());
+}
+
+/// A const getter of World as a locked Python method (the value is copied under the lock).
+template <class R>
+auto locked(R (World::*method)() const) {
+  return [method](SharedWorld& sw) {
+    return guarded(sw, [&](World& w) { return std::decay_t<R>((w.*method)()); });
+  };
+}
+
+/// A lambda (World&, args...) as a locked Python method (SharedWorld&, args...).
+template <class F, class R, class W, class... A>
+auto guardImpl(F f, R (F::*)(W, A...) const) {
+  return [f](SharedWorld& sw, A... a) -> R {
+    return guarded(sw, [&](World& w) -> R { return f(w, std::forward<A>(a)...); });
+  };
+}
+template <class F>
+auto guard(F f) {
+  return guardImpl(std::move(f), &F::operator());
+}
+
+/// Runs n steps with the GIL released, in chunks of 50 ms under the world's lock; between
+/// chunks it takes the GIL back to honour Ctrl-C and lets other threads read the world.
+std::int64_t stepWithSignals(SharedWorld& sw, std::int64_t n) {
   if (n < 0) throw std::invalid_argument("step: n must be >= 0");
+  SharedWorld::Stepper stepper(sw);  // RuntimeError when another thread is stepping this world
   using Clock = std::chrono::steady_clock;
   std::int64_t done = 0;
   while (done < n) {
     std::int64_t ran = 0;
     {
       py::gil_scoped_release release;
-      const auto until = Clock::now() + std::chrono::milliseconds(50);
-      ran = w.step(n - done, [&] { return Clock::now() < until; });
+      // The 50 ms start once the lock is held (the first step always runs): waiting for a
+      // reader does not eat the chunk.
+      bool started = false;
+      Clock::time_point until;
+      ran = stepper.chunk(n - done, [&] {
+        if (!started) {
+          started = true;
+          until = Clock::now() + std::chrono::milliseconds(50);
+          return true;
+        }
+        return Clock::now() < until;
+      });
     }
     done += ran;
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
@@ -65,7 +113,7 @@ std::int64_t stepWithSignals(World& w, std::int64_t n) {
 }  // namespace
 
 void register_world(py::module_& m) {
-  py::class_<World>(m, "World", "The simulated world (robots, obstacles, the synchronous step).")
+  py::class_<SharedWorld>(m, "World", "The simulated world (robots, obstacles, the synchronous step).")
       .def(py::init([](double dt, int threads, int record_every, bool record_velocities, bool introspection,
                        bool line_of_sight, bool robot_bodies) {
              WorldDef d;
@@ -76,34 +124,34 @@ void register_world(py::module_& m) {
              d.introspection = introspection;
              d.line_of_sight = line_of_sight;
              d.robot_bodies = robot_bodies;
-             return std::make_unique<World>(d);
+             return std::make_unique<SharedWorld>(d);
            }),
            py::arg("dt") = 0.03, py::arg("threads") = 0, py::arg("record_every") = 1,
            py::arg("record_velocities") = true, py::arg("introspection") = false, py::arg("line_of_sight") = true,
            py::arg("robot_bodies") = true)
       .def("add_circle",
-           [](World& w, const Vec2& c, double r, const std::string& name) {
+           guard([](World& w, const Vec2& c, double r, const std::string& name) {
              return w.addObstacle(ObstacleDef::circle(c, r, name));
-           },
+           }),
            py::arg("center"), py::arg("radius"), py::arg("name") = "")
       .def("add_box",
-           [](World& w, const Vec2& c, const Vec2& size, double angle, const std::string& name) {
+           guard([](World& w, const Vec2& c, const Vec2& size, double angle, const std::string& name) {
              return w.addObstacle(ObstacleDef::box(c, size, angle, name));
-           },
+           }),
            py::arg("center"), py::arg("size"), py::arg("angle") = 0.0, py::arg("name") = "",
            "A box; angle in radians.")
       .def("add_polygon",
-           [](World& w, const Points& pts, const std::string& name) {
+           guard([](World& w, const Points& pts, const std::string& name) {
              return w.addObstacle(ObstacleDef::polygon(toPoints(pts), name));
-           },
+           }),
            py::arg("points"), py::arg("name") = "")
       .def("add_wall",
-           [](World& w, const Points& pts, double thickness, const std::string& name) {
+           guard([](World& w, const Points& pts, double thickness, const std::string& name) {
              return w.addObstacle(ObstacleDef::wall(toPoints(pts), thickness, name));
-           },
+           }),
            py::arg("points"), py::arg("thickness"), py::arg("name") = "")
       .def("add_robots",
-           [](World& w, const Points& position, const Eigen::Ref<const Eigen::VectorXd>& radius,
+           guard([](World& w, const Points& position, const Eigen::Ref<const Eigen::VectorXd>& radius,
               const Eigen::Ref<const Eigen::VectorXd>& max_speed, const Eigen::Ref<const Eigen::VectorXd>& vision,
               const Eigen::Ref<const Eigen::VectorXi>& rays, const Eigen::Ref<const Eigen::VectorXi>& group,
               const Points& target, const Eigen::Ref<const Eigen::VectorXd>& goal_radius) {
@@ -128,11 +176,11 @@ void register_world(py::module_& m) {
                w.addRobot(r);
              }
              return w.robotCount();
-           },
+           }),
            py::arg("position"), py::arg("radius"), py::arg("max_speed"), py::arg("vision_radius"), py::arg("rays"),
            py::arg("group"), py::arg("target"), py::arg("goal_radius"), "Adds N robots from arrays; returns the count.")
       .def("add_robot",
-           [](World& w, const Vec2& position, const Vec2& target, double radius, double max_speed, double vision,
+           guard([](World& w, const Vec2& position, const Vec2& target, double radius, double max_speed, double vision,
               int rays, int group, double goal_radius, const Vec2& velocity) {
              RobotDef r;
              r.position = position;
@@ -145,43 +193,44 @@ void register_world(py::module_& m) {
              r.group = group;
              r.goal_radius = goal_radius;
              return w.addRobot(r);
-           },
+           }),
            py::arg("position"), py::arg("target"), py::arg("radius") = 0.25, py::arg("max_speed") = 2.0,
            py::arg("vision_radius") = 4.0, py::arg("rays") = 32, py::arg("group") = 0, py::arg("goal_radius") = 2.0,
            py::arg("velocity") = Vec2(0.0, 0.0))
-      .def("set_controller", &World::setController, py::arg("controller"))
-      .def("check_start", &World::checkStart, "Raises ValueError naming the first pair that overlaps at the start.")
+      .def("set_controller", guard([](World& w, std::shared_ptr<const Controller> c) { w.setController(std::move(c)); }), py::arg("controller"))
+      .def("check_start", locked(&World::checkStart), "Raises ValueError naming the first pair that overlaps at the start.")
       .def("step", &stepWithSignals, py::arg("n") = 1,
            "Runs n steps with the GIL released; Ctrl-C stops it within 50 ms (KeyboardInterrupt).")
       .def_property_readonly("positions", [](py::object self) {
-        World& w = self.cast<World&>();
-        w.freeze();  // a view must not outlive its buffer: no robot can be added after this
-        return stateView(w.positions(), w.robotCount(), self);
+        SharedWorld& sw = self.cast<SharedWorld&>();
+        // a view must not outlive its buffer: no robot can be added after this
+        const auto [data, n] = guarded(sw, [](World& w) { w.freeze(); return std::make_pair(w.positions(), w.robotCount()); });
+        return stateView(data, n, self);
       }, "Read-only N×2 view of the positions (no copy), m. Taking it fixes the layout (no more add_*).")
       .def_property_readonly("velocities", [](py::object self) {
-        World& w = self.cast<World&>();
-        w.freeze();
-        return stateView(w.velocities(), w.robotCount(), self);
+        SharedWorld& sw = self.cast<SharedWorld&>();
+        const auto [data, n] = guarded(sw, [](World& w) { w.freeze(); return std::make_pair(w.velocities(), w.robotCount()); });
+        return stateView(data, n, self);
       }, "Read-only N×2 view of the velocities (no copy), m/s. Taking it fixes the layout.")
-      .def_property_readonly("frozen", &World::frozen, "True once the layout is fixed (first step or a state view).")
-      .def_property_readonly("robot_count", &World::robotCount)
-      .def_property_readonly("obstacle_count", &World::obstacleCount)
-      .def_property_readonly("threads", &World::threadCount)
-      .def_property_readonly("dt", &World::dt)
-      .def_property_readonly("time", &World::time)
-      .def_property_readonly("step_count", &World::stepCount)
-      .def_property_readonly("arrival_steps", [](const World& w) {
+      .def_property_readonly("frozen", locked(&World::frozen), "True once the layout is fixed (first step or a state view).")
+      .def_property_readonly("robot_count", locked(&World::robotCount))
+      .def_property_readonly("obstacle_count", locked(&World::obstacleCount))
+      .def_property_readonly("threads", locked(&World::threadCount))
+      .def_property_readonly("dt", locked(&World::dt))
+      .def_property_readonly("time", locked(&World::time))
+      .def_property_readonly("step_count", locked(&World::stepCount))
+      .def_property_readonly("arrival_steps", guard([](const World& w) {
         const auto& a = w.arrivalSteps();
         std::vector<std::int64_t> v = a.empty() ? std::vector<std::int64_t>(w.robotCount(), -1) : a;
         return copyArray(v, {static_cast<py::ssize_t>(v.size())});
-      })
-      .def_property_readonly("collisions", [](const World& w) {
+      }))
+      .def_property_readonly("collisions", guard([](const World& w) {
         const auto& c = w.collisions();
         std::vector<std::int64_t> flat;
         for (const auto& e : c) flat.insert(flat.end(), {e.step, e.with_obstacle ? 1 : 0, e.a, e.b});
         return copyArray(flat, {static_cast<py::ssize_t>(c.size()), 4});
-      }, "Collision onsets as a K×4 array: step, with_obstacle (0/1), robot, other robot or obstacle.")
-      .def_property_readonly("outcome", [](const World& w) {
+      }), "Collision onsets as a K×4 array: step, with_obstacle (0/1), robot, other robot or obstacle.")
+      .def_property_readonly("outcome", guard([](const World& w) {
         const Outcome& o = w.outcome();
         py::dict d;
         d["steps"] = o.steps;
@@ -191,8 +240,8 @@ void register_world(py::module_& m) {
         d["min_clearance_robot_robot"] = o.min_clearance_robot_robot < 1e299 ? py::object(py::float_(o.min_clearance_robot_robot)) : py::object(py::none());
         d["min_clearance_robot_obstacle"] = o.min_clearance_robot_obstacle < 1e299 ? py::object(py::float_(o.min_clearance_robot_obstacle)) : py::object(py::none());
         return d;
-      })
-      .def_property_readonly("phase_times", [](const World& w) {
+      }))
+      .def_property_readonly("phase_times", guard([](const World& w) {
         const PhaseTimes& t = w.phaseTimes();
         py::dict d;
         d["sense"] = t.sense;
@@ -200,20 +249,20 @@ void register_world(py::module_& m) {
         d["commit"] = t.commit;
         d["monitor"] = t.monitor;
         return d;
-      })
-      .def_property_readonly("mean_neighbours", &World::meanNeighbours)
-      .def_property_readonly("mean_ray_hits", &World::meanRayHits)
-      .def_property_readonly("event_names", &World::eventNames)
-      .def_property_readonly("frame_count", &World::frameCount)
-      .def("frame_positions", [](const World& w) {
+      }))
+      .def_property_readonly("mean_neighbours", locked(&World::meanNeighbours))
+      .def_property_readonly("mean_ray_hits", locked(&World::meanRayHits))
+      .def_property_readonly("event_names", locked(&World::eventNames))
+      .def_property_readonly("frame_count", locked(&World::frameCount))
+      .def("frame_positions", guard([](const World& w) {
         return copyArray(w.framePositions(), {w.frameCount(), w.robotCount(), 2});
-      }, "Recorded positions, frames × N × 2 (a copy).")
-      .def("frame_velocities", [](const World& w) {
+      }), "Recorded positions, frames × N × 2 (a copy).")
+      .def("frame_velocities", guard([](const World& w) {
         const auto& v = w.frameVelocities();
         return copyArray(v, {v.empty() ? 0 : w.frameCount(), w.robotCount(), 2});
-      })
-      .def("frame_times", [](const World& w) { return copyArray(w.frameTimes(), {w.frameCount()}); })
-      .def("frame_introspection", [](const World& w) {
+      }))
+      .def("frame_times", guard([](const World& w) { return copyArray(w.frameTimes(), {w.frameCount()}); }))
+      .def("frame_introspection", guard([](const World& w) {
         py::dict d;
         const py::ssize_t f = w.frameEvents().empty() ? 0 : w.frameCount();
         const py::ssize_t n = w.robotCount();
@@ -222,12 +271,12 @@ void register_world(py::module_& m) {
         d["terms"] = copyArray(w.frameTerms(), {f, n, 4, 2});
         d["force"] = copyArray(w.frameForces(), {f, n, 2});
         return d;
-      }, "Per frame and robot: event index, weights (α β γ δ), terms (target, group, obstacle, damping), force.")
-      .def("recording_bytes", [](const World& w, std::int64_t steps) {
+      }), "Per frame and robot: event index, weights (α β γ δ), terms (target, group, obstacle, damping), force.")
+      .def("recording_bytes", guard([](const World& w, std::int64_t steps) {
         if (steps < 0) throw std::invalid_argument("recording_bytes: steps must be >= 0");
         return w.recordingBytes(steps);
-      }, py::arg("steps"))
-      .def("sight_pairs", [](const World& w, const Points& positions) {
+      }), py::arg("steps"))
+      .def("sight_pairs", guard([](const World& w, const Points& positions) {
         checkLength("positions", positions.rows(), w.robotCount());
         if (!positions.allFinite()) throw std::invalid_argument("sight_pairs: positions must be finite");
         Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> copy = positions;
@@ -235,8 +284,8 @@ void register_world(py::module_& m) {
         std::vector<int> flat;
         for (const auto& p : pairs) flat.insert(flat.end(), {p.first, p.second});
         return copyArray(flat, {static_cast<py::ssize_t>(pairs.size()), 2});
-      }, py::arg("positions"), "Pairs (i<j) of robots that see each other at the given positions.")
-      .def("perception", [](World& w, int i) {
+      }), py::arg("positions"), "Pairs (i<j) of robots that see each other at the given positions.")
+      .def("perception", guard([](World& w, int i) {
         const Perception p = w.perceptionOf(i);
         py::dict d;
         std::vector<double> nb, ob;
@@ -250,8 +299,8 @@ void register_world(py::module_& m) {
         d["obstacles"] = copyArray(ob, {static_cast<py::ssize_t>(p.obstacles.size), 2});
         d["rays"] = copyArray(rays, {static_cast<py::ssize_t>(rays.size())});
         return d;
-      }, py::arg("robot"), "Robot i's perception record at the current state (neighbours: offset, relative velocity).")
-      .def("memory", [](const World& w, int i) {
+      }), py::arg("robot"), "Robot i's perception record at the current state (neighbours: offset, relative velocity).")
+      .def("memory", guard([](const World& w, int i) {
         const auto& ms = w.memories();
         if (i < 0 || i >= static_cast<int>(ms.size())) throw std::out_of_range("robot index out of range (or not started)");
         const RobotMemory& m = ms[i];
@@ -262,5 +311,5 @@ void register_world(py::module_& m) {
         d["average_speed"] = m.average_speed;
         d["since_progress"] = m.since_progress;
         return d;
-      }, py::arg("robot"));
+      }), py::arg("robot"));
 }
