@@ -79,19 +79,29 @@ class Result:
 
 
 def load_run(run_dir) -> Result:
-    """Reads a run directory written by ``Result.save`` (or ``swarmnav run``)."""
+    """Reads a run directory written by ``Result.save`` (or ``swarmnav run``).
+
+    Every file is checked first (``swarmnav.run_folder``): a missing, damaged or disagreeing
+    file raises ``RunFolderError`` (a ``ValueError``) naming the file and the problem.
+    """
+    from . import run_folder as rf
+
     d = Path(run_dir)
-    for name in ("metrics.json", "scenario.json", "trajectory.npz"):
+    for name in rf.RUN_FILES:
         if not (d / name).is_file():
             raise FileNotFoundError(f"{d}: not a swarmnav run directory (no {name})")
-    metrics = json.loads((d / "metrics.json").read_text())
-    scenario = parse_scenario(json.loads((d / "scenario.json").read_text()), source=str(d / "scenario.json"))
-    with np.load(d / "trajectory.npz") as z:
-        traj = {k: z[k] for k in z.files}
+    metrics = rf.check_metrics(rf.read_json(d / "metrics.json", "metrics file"), d / "metrics.json")
+    scenario = parse_scenario(rf.read_json(d / "scenario.json", "scenario file"), source=str(d / "scenario.json"))
+    traj = rf.check_trajectory(rf.read_npz(d / "trajectory.npz"), d / "trajectory.npz",
+                               len(scenario.robot_table().radius))
+    frames = traj["positions"].shape[0]
+    if metrics["robots"] != traj["positions"].shape[1]:
+        raise rf.RunFolderError(d / "metrics.json", "robots", f"says {metrics['robots']} robots, trajectory.npz "
+                                f"holds {traj['positions'].shape[1]}: the files are not of the same run")
     intro = None
     if (d / "introspection.npz").is_file():
-        with np.load(d / "introspection.npz") as z:
-            intro = {k: z[k] for k in z.files if k != "term_names"}
+        intro = rf.check_introspection(rf.read_npz(d / "introspection.npz"), d / "introspection.npz", frames,
+                                       traj["positions"].shape[1])
     return Result(scenario=scenario, metrics=metrics, times=traj["times"], positions=traj["positions"],
                   velocities=traj.get("velocities"), arrival_step=traj["arrival_step"],
                   collisions=traj["collisions"], introspection=intro)

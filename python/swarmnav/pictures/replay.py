@@ -73,7 +73,7 @@ def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_fram
     data = {
         "format": 1,
         "scenario": {"name": scenario.name, "description": scenario.description or ""},
-        "metrics": result.metrics,
+        "metrics": _page_metrics(result.metrics),
         "n": int(n),
         "frames": int(len(frames)),
         "recorded_frames": int(frames_total),
@@ -96,6 +96,19 @@ def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_fram
         "terms": list(TERM_NAMES),
     }
     return data
+
+
+def _page_metrics(m: dict) -> dict:
+    """The metrics the page shows, as plain numbers and booleans (never text from the file)."""
+    def count(v):
+        return int(v) if isinstance(v, (int, np.integer)) and not isinstance(v, bool) else None
+
+    c = m.get("collisions") if isinstance(m.get("collisions"), dict) else {}
+    sim_time = m.get("sim_time")
+    return {"arrived": count(m.get("arrived")), "robots": count(m.get("robots")), "success": m.get("success") is True,
+            "collisions": {"robot_robot": count(c.get("robot_robot")), "robot_obstacle": count(c.get("robot_obstacle"))},
+            "sim_time": float(sim_time) if isinstance(sim_time, (int, float)) and not isinstance(sim_time, bool)
+            and np.isfinite(sim_time) else None}
 
 
 def _sight(result, frames: np.ndarray, n: int, budget: int, max_pairs: int) -> dict:

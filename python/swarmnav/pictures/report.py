@@ -115,8 +115,8 @@ def report_html(result, *, run_dir=None, out_dir=None, snapshots: int = 6) -> st
     if len(groups) > 1:
         parts.append("<h3>Groups</h3><table><tr><th>group</th><th>robots</th><th>arrived</th></tr>")
         for g in groups:
-            parts.append(f"<tr><td>{html.escape(str(g.get('name')))}</td><td>{g.get('robots')}</td>"
-                         f"<td>{g.get('arrived')}</td></tr>")
+            parts.append(f"<tr><td>{html.escape(str(g.get('name')))}</td><td>{html.escape(str(g.get('robots')))}</td>"
+                         f"<td>{html.escape(str(g.get('arrived')))}</td></tr>")
         parts.append("</table>")
 
     parts.append("<h2>Paths</h2>")
