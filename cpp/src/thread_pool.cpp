@@ -50,8 +50,11 @@ void ThreadPool::runChunks(std::uint64_t gen) {
     const std::uint64_t next = s & kMask, count = (s >> kCountBits) & kMask;
     if (next >= count) return;                         // all claimed
     if (!state_.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
-    const std::int64_t begin = static_cast<std::int64_t>(next) * chunk_;
-    const std::int64_t end = std::min(n_, begin + chunk_);
+    // The loop's shape is read once the claim is ours (the claim orders it after the caller's
+    // writes), and never after completed_ is bumped: the caller may then start the next loop.
+    const std::int64_t chunk = chunk_, n = n_, chunks = chunks_;
+    const std::int64_t begin = static_cast<std::int64_t>(next) * chunk;
+    const std::int64_t end = std::min(n, begin + chunk);
     try {
       (*body_)(begin, end);
     } catch (...) {
@@ -61,7 +64,7 @@ void ThreadPool::runChunks(std::uint64_t gen) {
         error_begin_ = begin;
       }
     }
-    if (completed_.fetch_add(1, std::memory_order_acq_rel) + 1 == chunks_) {
+    if (completed_.fetch_add(1, std::memory_order_acq_rel) + 1 == chunks) {
       std::lock_guard<std::mutex> lock(mutex_);  // the caller may be about to sleep: no lost wake-up
       done_.notify_all();
     }
