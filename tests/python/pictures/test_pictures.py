@@ -304,7 +304,9 @@ def test_replay_is_one_self_contained_file(tmp_path, intro_run):
     assert d["intro"]["event_names"] == [str(x) for x in intro_run.introspection["event_names"]]
     assert len(d["intro"]["weights"]) == frames * n * 4
     assert d["sight"]["frames"] == list(range(frames)) and d["sight"]["every"] == 1
-    assert d["metrics"] == intro_run.metrics
+    m = intro_run.metrics  # only what the page shows, as numbers: never text from the file
+    assert d["metrics"] == {"arrived": m["arrived"], "robots": m["robots"], "success": m["success"],
+                            "collisions": m["collisions"], "sim_time": m["sim_time"]}
     for control in ("play", "scrub", "speed", "show-sight", "show-vision", "show-forces", "fit"):
         assert f'id="{control}"' in page
 
@@ -332,10 +334,11 @@ def test_replay_thins_big_runs(wall_run):
 def test_replay_escapes_script_breakers(wall_run):
     import dataclasses
 
-    metrics = dict(wall_run.metrics, scenario="</script><b>x")
+    metrics = dict(wall_run.metrics, scenario="</script><b>x", arrived="</script><b>x")
     page = replay.replay_html(dataclasses.replace(wall_run, metrics=metrics))
     assert page.count("</script>") == 2  # the data block's and the code's, nothing injected
-    assert _embedded(page)["metrics"]["scenario"] == "</script><b>x"
+    assert "scenario" not in _embedded(page)["metrics"]  # text of metrics.json never reaches the page
+    assert _embedded(page)["metrics"]["arrived"] is None  # a count that is not a number is dropped
 
 
 def test_replay_template_is_package_data():
