@@ -16,14 +16,14 @@ import numpy as np
 import pytest
 
 import swarmnav
-from swarmnav import replay, report
+from swarmnav.pictures import replay, report
 from swarmnav.run_folder import RunFolderError
 
-from test_replay_browser import Page, browser  # noqa: F401  (the browser fixture)
+from pictures.test_replay_browser import Page, browser  # noqa: F401  (the browser fixture)
 
 pytestmark = pytest.mark.browser
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 PAYLOADS = [
     '<img src=x onerror="window.__pwned=1">',
     "<script>window.__pwned=1</script>",
