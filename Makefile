@@ -4,7 +4,7 @@ PYTHON ?= python3
 JOBS ?= 2
 OUT ?= runs
 
-.PHONY: demo test install system-deps test-deps cpp-tests py-tests sanitize bench clean
+.PHONY: demo test install system-deps test-deps cpp-tests py-tests typecheck sanitize bench clean
 
 system-deps:
 	bash scripts/install-system-deps.sh
@@ -27,7 +27,10 @@ cpp-tests: system-deps
 py-tests: test-deps
 	$(PYTHON) -m pytest
 
-test: cpp-tests py-tests
+typecheck: test-deps
+	$(PYTHON) -m mypy
+
+test: cpp-tests py-tests typecheck
 
 sanitize: system-deps
 	cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWARMNAV_SANITIZE=ON -DSWARMNAV_BUILD_BENCH=OFF

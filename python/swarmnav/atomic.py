@@ -88,7 +88,8 @@ def write_json(path: str | os.PathLike, data: Any) -> None:
 def write_npz(path: str | os.PathLike, **arrays: np.ndarray) -> None:
     """Writes a compressed .npz under exactly ``path`` (np.savez would append .npz to a bare name)."""
     with atomic_open(path, "wb") as f:
-        np.savez_compressed(f, **arrays)
+        # numpy's stubs type **kwds as if it could reach allow_pickle; these are all arrays.
+        np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
 
 
 def write_bytes(path: str | os.PathLike, data: bytes) -> None:

@@ -27,8 +27,8 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
     (metrics marked ``"interrupted": true``).
 
     >>> import swarmnav
-    >>> s = swarmnav.load_scenario("scenarios/open-field.yaml")       # doctest: +SKIP
-    >>> swarmnav.run(s).metrics["success"]                              # doctest: +SKIP
+    >>> s = swarmnav.load_scenario("scenarios/open-field.yaml")
+    >>> swarmnav.run(s, progress=False).metrics["success"]
     True
     """
     world = build_world(scenario, threads=threads, introspection=introspection)
@@ -53,7 +53,8 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
                 break
     except KeyboardInterrupt as exc:
         interrupted = True
-        exc.result = _collect(scenario, world, time.perf_counter() - started, interrupted, introspection)
+        # The partial result rides on the interrupt (the CLI saves it).
+        setattr(exc, "result", _collect(scenario, world, time.perf_counter() - started, interrupted, introspection))
         raise
     finally:
         if bar is not None:

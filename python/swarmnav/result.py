@@ -8,7 +8,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 
@@ -39,7 +39,7 @@ class Result:
     arrival_step: np.ndarray
     collisions: np.ndarray
     introspection: Optional[dict] = None
-    _sight_world: object = dataclasses.field(default=None, repr=False)
+    _sight_world: Any = dataclasses.field(default=None, repr=False)  # an engine World, built on first use
 
     @property
     def robots(self):

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import argparse
 
+from ..scenario.limits import MAX_THREADS
+
 EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
-#: The engine's thread pool takes at most this many threads.
-MAX_THREADS = 1024
 
 
 class UsageError(Exception):

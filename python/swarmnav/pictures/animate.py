@@ -5,9 +5,10 @@ to an ffmpeg pipe. Long runs are subsampled so that the animation lasts at most
 ``max_seconds`` (default 20 s) at ``fps`` frames per second; a 120 s run gives a GIF of a few
 MB.
 
->>> import swarmnav, swarmnav.pictures.animate                                     # doctest: +SKIP
->>> r = swarmnav.load_run("runs/paper-wall")                                # doctest: +SKIP
->>> swarmnav.pictures.animate.animate(r, "wall.gif", trail=5, vision=True)           # doctest: +SKIP
+>>> import swarmnav, swarmnav.pictures.animate
+>>> r = swarmnav.load_run("runs/paper-wall")
+>>> swarmnav.pictures.animate.animate(r, "wall.gif", trail=5, vision=True, max_frames=20, progress=False)
+PosixPath('wall.gif')
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import typing
 from pathlib import Path
 from typing import Optional
 
@@ -189,7 +191,8 @@ class _Scene:
             idx = np.r_[np.arange(start, f, step), f]
             self.trails.set_segments([pos[idx, i] for i in range(n)])
         if self.show_sight:
-            self.sight.set_segments(P.sight_segments(p, r.sight_pairs(int(f))))
+            # A K×2×2 array is a sequence of K segments (matplotlib's stubs ask for a Sequence).
+            self.sight.set_segments(typing.cast(typing.Any, P.sight_segments(p, r.sight_pairs(int(f)))))
         if self.arrows is not None:
             c = self.contrib[f]  # N×4×2
             mag = np.linalg.norm(c, axis=-1)
@@ -245,6 +248,7 @@ def animate(result, path, *, fps: float = 15.0, trail: float = 4.0, vision: bool
         if kind == "gif":
             _write_gif(scene, frames, speed, fps, path, bar)
         else:
+            assert ffmpeg is not None  # found above, or AnimationError was raised
             _write_mp4(scene, frames, speed, fps, path, bar, ffmpeg)
     finally:
         bar.close()
@@ -329,6 +333,7 @@ def _write_mp4(scene: _Scene, frames, speed, fps, path: Path, bar, ffmpeg: str) 
                        "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2:color=white", "-c:v", "libx264",
                        "-pix_fmt", "yuv420p", "-crf", "23", "-movflags", "+faststart", "-f", "mp4", tmp]
                 proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+            assert proc.stdin is not None and proc.stderr is not None  # both are pipes
             if rgb.shape != first:
                 raise RuntimeError("animation frame size changed while recording")
             try:
@@ -338,12 +343,14 @@ def _write_mp4(scene: _Scene, frames, speed, fps, path: Path, bar, ffmpeg: str) 
             bar.update(1)
         # Hold the final state for a second.
         if proc is not None and proc.poll() is None:
+            assert proc.stdin is not None
             for _ in range(int(round(fps))):
                 try:
                     proc.stdin.write(np.ascontiguousarray(rgb).tobytes())
                 except BrokenPipeError:
                     break
         if proc is not None:
+            assert proc.stdin is not None and proc.stderr is not None
             proc.stdin.close()
             err = proc.stderr.read().decode(errors="replace").strip()
             if proc.wait() != 0:

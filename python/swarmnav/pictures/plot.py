@@ -3,16 +3,16 @@
 Every drawing function takes a :class:`swarmnav.Result` and an optional Axes (or Figure), so
 a notebook user composes figures; the ``save_*`` functions write PNGs atomically.
 
->>> import swarmnav, swarmnav.pictures.plot                                      # doctest: +SKIP
->>> r = swarmnav.load_run("runs/paper-wall")                              # doctest: +SKIP
->>> ax = swarmnav.pictures.plot.trajectories(r)                # Fig. 4 style      # doctest: +SKIP
->>> fig = swarmnav.pictures.plot.snapshots(r, 6)               # Figs. 5-7 style   # doctest: +SKIP
+>>> import swarmnav, swarmnav.pictures.plot
+>>> r = swarmnav.load_run("runs/paper-wall")          # written by `swarmnav run ... --out runs/paper-wall`
+>>> ax = swarmnav.pictures.plot.trajectories(r)       # Fig. 4 style
+>>> fig = swarmnav.pictures.plot.snapshots(r, 6)      # Figs. 5-7 style
 """
 from __future__ import annotations
 
 import io
 import math
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
@@ -85,7 +85,7 @@ def obstacle_patches(scenario) -> list:
     """Polygons (as N×2 arrays) and circles (as (center, radius)) for every obstacle."""
     from ..scenario.geometry import wall_segment_boxes
 
-    shapes = []
+    shapes: list[tuple[str, Any]] = []
     for spec in scenario.obstacle_specs():
         if spec["kind"] == "circle":
             shapes.append(("circle", (tuple(spec["center"]), float(spec["radius"]))))
@@ -316,6 +316,7 @@ def _grid_shape(count: int, aspect: float, target: float = 1.7) -> tuple[int, in
         score = abs(math.log((cols * aspect) / rows / target))
         if best is None or score < best[0]:
             best = (score, rows, cols)
+    assert best is not None  # one row of `count` columns always fits
     return best[1], best[2]
 
 

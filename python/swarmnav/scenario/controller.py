@@ -48,9 +48,9 @@ def checked_controller(controller: dict, src: str) -> dict:
             close = difflib.get_close_matches(key, list(params), n=3, cutoff=0.6)
             hint = f"did you mean {' or '.join(map(repr, close))}?" if close else f"known: {', '.join(sorted(params))}"
             raise ScenarioError(src, path, f"unknown controller parameter {key!r}; {hint}")
-        reason = _controller_value_problem(params[key], value)
-        if reason:
-            raise ScenarioError(src, path, reason)
+        problem = _controller_value_problem(params[key], value)
+        if problem:
+            raise ScenarioError(src, path, problem)
         # Floats stay floats even when written as ints, for to_dict() and the engine.
         out[key] = float(value) if params[key]["kind"] == "float" else value
     return out

@@ -70,13 +70,14 @@ def _float_validator(gt=None, ge=None, lt=None, le=None, hint=""):
     return check
 
 
-def Num(*, gt=None, ge=None, lt=None, le=None, hint: str = "") -> Any:
-    """A finite float; ints are accepted, bools and numeric-looking text are not."""
-    return Annotated[float, BeforeValidator(_float_validator(gt, ge, lt, le, hint))]
+def number(*, gt=None, ge=None, lt=None, le=None, hint: str = "") -> BeforeValidator:
+    """``Annotated[float, number(gt=0)]``: a finite float; ints are accepted, bools and
+    numeric-looking text are not."""
+    return BeforeValidator(_float_validator(gt, ge, lt, le, hint))
 
 
-def Int(*, gt=None, ge=None, lt=None, le=INT_LIMIT) -> Any:
-    """An integer; bools and floats (even 4.0) are not."""
+def integer(*, gt=None, ge=None, lt=None, le=INT_LIMIT) -> BeforeValidator:
+    """``Annotated[int, integer(ge=0)]``: an integer; bools and floats (even 4.0) are not."""
 
     def check(value):
         if isinstance(value, bool) or not isinstance(value, int):
@@ -87,7 +88,7 @@ def Int(*, gt=None, ge=None, lt=None, le=INT_LIMIT) -> Any:
             raise fail(reason)
         return value
 
-    return Annotated[int, BeforeValidator(check)]
+    return BeforeValidator(check)
 
 
 def _check_bool(value):
@@ -127,24 +128,22 @@ def pair_checker(what: str):
 Bool = Annotated[bool, BeforeValidator(_check_bool)]
 Text = Annotated[str, BeforeValidator(_check_str)]
 Name = Annotated[str, BeforeValidator(_check_name)]
-Coord = Num(ge=-COORDINATE_LIMIT, le=COORDINATE_LIMIT, hint=": coordinates must lie within ±1e6 m")
+Coord = Annotated[float, number(ge=-COORDINATE_LIMIT, le=COORDINATE_LIMIT, hint=": coordinates must lie within ±1e6 m")]
 Point = Annotated[tuple[Coord, Coord], BeforeValidator(pair_checker("a point [x, y]"))]
 #: No length in a scenario (a size, a radius, a spacing) exceeds the world's ±1e6 m extent;
 #: larger ones would only overflow the geometry checks.
 MAX_LENGTH = 2 * COORDINATE_LIMIT
 
 
-def Length(**bounds) -> Any:
-    """A finite float within ``bounds`` and at most MAX_LENGTH."""
-    # Before-validators run last to first: ``bounds`` sees the value as written ("got -1").
-    return Annotated[
-        float,
-        BeforeValidator(_float_validator(le=MAX_LENGTH, hint=": lengths must fit in the world's ±1e6 m")),
-        BeforeValidator(_float_validator(**bounds)),
-    ]
+def length(**bounds) -> BeforeValidator:
+    """``Annotated[float, length(gt=0)]``: a finite float within ``bounds`` and at most MAX_LENGTH."""
+    own = _float_validator(**bounds)
+    world = _float_validator(le=MAX_LENGTH, hint=": lengths must fit in the world's ±1e6 m")
+    # ``bounds`` first, so that its message shows the value as written ("got -1").
+    return BeforeValidator(lambda value: world(own(value)))
 
 
-Extent = Length(ge=geometry.MIN_VERTEX_DISTANCE, hint=": Box2D cannot build shapes thinner than 5 mm")
+Extent = Annotated[float, length(ge=geometry.MIN_VERTEX_DISTANCE, hint=": Box2D cannot build shapes thinner than 5 mm")]
 Size = Annotated[tuple[Extent, Extent], BeforeValidator(pair_checker("a size [width, height]"))]
 
 

@@ -221,19 +221,20 @@ def polygon_problem(vertices) -> str | None:
             f"points[{i}] and points[{j}] are {gap:.4g} m apart: vertices closer than "
             f"{MIN_VERTEX_DISTANCE} m count as duplicates"
         )
-    i = collinear_vertex(v)
-    if i is not None:
+    c = collinear_vertex(v)
+    if c is not None:
         k = len(v)
         return (
-            f"points[{i}] {_fmt(v[i])} is collinear with its neighbours points[{(i - 1) % k}] "
-            f"and points[{(i + 1) % k}]: remove it"
+            f"points[{c}] {_fmt(v[c])} is collinear with its neighbours points[{(c - 1) % k}] "
+            f"and points[{(c + 1) % k}]: remove it"
         )
     edges = self_intersection(v)
     if edges is not None:
         i, j = edges
         return f"the polygon is self-intersecting: edge {i} crosses edge {j}"
-    i = nonconvex_vertex(v)
-    if i is not None:
+    bend = nonconvex_vertex(v)
+    if bend is not None:
+        i = bend
         return (
             f"the polygon is not convex (it turns the other way at points[{i}] {_fmt(v[i])}): "
             "split it into convex polygons"

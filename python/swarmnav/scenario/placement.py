@@ -91,14 +91,15 @@ def _random_positions(
 
 def place_robots(s: Scenario, specs: list[dict], src: str) -> RobotTable:
     positions: list[np.ndarray] = []
-    per_robot = {k: [] for k in ("radius", "max_speed", "vision_radius", "rays", "group", "target", "goal_radius")}
+    per_robot: dict[str, list[np.ndarray]] = {k: [] for k in ("radius", "max_speed", "vision_radius", "rays", "group", "target", "goal_radius")}
     for g, group in enumerate(s.groups):
         start, n = group.start, group.count
-        if start.kind == "grid":
+        if start.grid is not None:  # exactly one of grid, positions, random is set
             pos = _grid_positions(start.grid, n)
-        elif start.kind == "positions":
+        elif start.positions is not None:
             pos = np.asarray(start.positions, dtype=np.float64).reshape(n, 2)
         else:
+            assert start.random is not None
             earlier = np.concatenate(positions) if positions else np.empty((0, 2))
             earlier_radius = np.concatenate(per_robot["radius"]) if positions else np.empty(0)
             rng = _group_rng(s.world.seed, g, 0)

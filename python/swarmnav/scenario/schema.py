@@ -6,14 +6,27 @@ import difflib
 import math
 import types
 import typing
-from typing import Annotated, Any, ClassVar, Optional
+from typing import Annotated, Any, ClassVar, Mapping, Optional
 
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_serializer, model_validator
 
 from . import geometry
 from .errors import ScenarioError, fail, type_word
-from .fields import Bool, ControllerValue, Extent, Int, Length, Name, Num, Point, Size, Text, check_version, pair_checker
+from .fields import (
+    Bool,
+    ControllerValue,
+    Extent,
+    Name,
+    Point,
+    Size,
+    Text,
+    check_version,
+    integer,
+    length,
+    number,
+    pair_checker,
+)
 from .limits import MAX_STEPS, MAX_THREADS, SCHEMA_VERSION
 
 
@@ -47,32 +60,35 @@ class _OneOf(_Model):
 
 
 class World(_Model):
-    dt: Num(gt=0) = 0.03
-    duration: Num(gt=0) = 120.0
-    seed: Int(ge=0) = 0
-    threads: Optional[Int(ge=1, le=MAX_THREADS)] = None
-    record_every: Int(ge=1, le=MAX_STEPS) = 1
+    dt: Annotated[float, number(gt=0)] = 0.03
+    duration: Annotated[float, number(gt=0)] = 120.0
+    seed: Annotated[int, integer(ge=0)] = 0
+    threads: Optional[Annotated[int, integer(ge=1, le=MAX_THREADS)]] = None
+    record_every: Annotated[int, integer(ge=1, le=MAX_STEPS)] = 1
     line_of_sight: Bool = True
-    max_record_bytes: Int(gt=0) = 4 * 2**30
+    max_record_bytes: Annotated[int, integer(gt=0)] = 4 * 2**30
 
 
 class RobotDefaults(_Model):
-    radius: Num(gt=0) = 0.25
-    max_speed: Num(gt=0) = 2.0
-    vision_radius: Num(gt=0) = 4.0
-    rays: Int(ge=3, le=1024) = 32
+    radius: Annotated[float, number(gt=0)] = 0.25
+    max_speed: Annotated[float, number(gt=0)] = 2.0
+    vision_radius: Annotated[float, number(gt=0)] = 4.0
+    rays: Annotated[int, integer(ge=3, le=1024)] = 32
 
 
 class Grid(_Model):
     center: Point
-    spacing: Length(gt=0)
-    columns: Int(ge=1)
+    spacing: Annotated[float, length(gt=0)]
+    columns: Annotated[int, integer(ge=1)]
+
+
+_PositiveLength = Annotated[float, length(gt=0)]
 
 
 class RandomStart(_Model):
     center: Point
-    size: Annotated[tuple[Length(gt=0), Length(gt=0)], BeforeValidator(pair_checker("a size [width, height]"))]
-    min_separation: Length(ge=0)
+    size: Annotated[tuple[_PositiveLength, _PositiveLength], BeforeValidator(pair_checker("a size [width, height]"))]
+    min_separation: Annotated[float, length(ge=0)]
 
 
 class Start(_OneOf):
@@ -82,7 +98,7 @@ class Start(_OneOf):
     grid: Optional[Grid] = None
     positions: Optional[list[Point]] = None
     random: Optional[RandomStart] = None
-    jitter: Length(ge=0) = 0.0
+    jitter: Annotated[float, length(ge=0)] = 0.0
 
 
 ROBOT_KEYS = ("radius", "max_speed", "vision_radius", "rays")
@@ -90,26 +106,33 @@ ROBOT_KEYS = ("radius", "max_speed", "vision_radius", "rays")
 
 class Group(_Model):
     name: Name
-    count: Int(ge=1)
+    count: Annotated[int, integer(ge=1)]
     target: Point
-    goal_radius: Num(gt=0) = 2.0
+    goal_radius: Annotated[float, number(gt=0)] = 2.0
     start: Start
-    # Per-group overrides of the robot defaults; parse_scenario fills them in.
-    radius: Optional[Num(gt=0)] = None
-    max_speed: Optional[Num(gt=0)] = None
-    vision_radius: Optional[Num(gt=0)] = None
-    rays: Optional[Int(ge=3, le=1024)] = None
+    # Per-group overrides of the robot defaults. parse_scenario fills every one in from robot:,
+    # so a checked Scenario's groups never hold None there (what the type checker is told).
+    if typing.TYPE_CHECKING:
+        radius: float
+        max_speed: float
+        vision_radius: float
+        rays: int
+    else:
+        radius: Optional[Annotated[float, number(gt=0)]] = None
+        max_speed: Optional[Annotated[float, number(gt=0)]] = None
+        vision_radius: Optional[Annotated[float, number(gt=0)]] = None
+        rays: Optional[Annotated[int, integer(ge=3, le=1024)]] = None
 
 
 class Circle(_Model):
     center: Point
-    radius: Length(gt=0)
+    radius: Annotated[float, length(gt=0)]
 
 
 class Box(_Model):
     center: Point
     size: Size
-    angle: Num() = 0.0
+    angle: Annotated[float, number()] = 0.0
 
 
 class Polygon(_Model):
@@ -161,7 +184,7 @@ class Obstacle(_OneOf):
     wall: Optional[Wall] = None
 
     @property
-    def shape(self) -> BaseModel:
+    def shape(self) -> Any:  # Circle | Box | Polygon | Wall, as ``kind`` says
         return getattr(self, self.kind)
 
 
@@ -249,21 +272,21 @@ class Scenario(_Model):
         # Equal when they describe the same scenario (the source and caches do not count).
         return isinstance(other, Scenario) and self.to_dict() == other.to_dict()
 
-    __hash__ = None  # mutable-looking dict fields; never used as keys
+    __hash__ = None  # type: ignore[assignment]  # mutable-looking dict fields; never used as keys
 
 
 
 # --- pydantic errors -> ScenarioError ---------------------------------------------------
 
 
-def _model_at(root: type, loc: tuple) -> type | None:
+def _model_at(root: type, loc: tuple) -> type[BaseModel] | None:
     """The model class that validates the mapping at ``loc``, if any."""
     t: Any = root
     for key in loc:
         t = _unwrap(t)
         if isinstance(key, int) and typing.get_origin(t) is list:
             t = typing.get_args(t)[0]
-        elif isinstance(key, str) and isinstance(t, type) and issubclass(t, BaseModel) and key in t.model_fields:
+        elif isinstance(key, str) and _is_model(t) and key in t.model_fields:
             t = t.model_fields[key].annotation
         else:
             return None
@@ -272,6 +295,10 @@ def _model_at(root: type, loc: tuple) -> type | None:
 
 
 _UNION_TYPES = (typing.Union, getattr(types, "UnionType", typing.Union))  # X | Y exists from 3.10
+
+
+def _is_model(t: Any) -> typing.TypeGuard[type[BaseModel]]:
+    return isinstance(t, type) and issubclass(t, BaseModel)
 
 
 def _unwrap(t: Any) -> Any:
@@ -285,7 +312,7 @@ def _unwrap(t: Any) -> Any:
             return t
 
 
-def _reason(error: dict) -> str:
+def _reason(error: Mapping[str, Any]) -> str:
     kind, value, loc = error["type"], error.get("input"), error["loc"]
     if kind == "swarmnav":
         return error["ctx"]["reason"]

@@ -1,6 +1,8 @@
 """The sweep's errors: a bad spec or folder, an interrupt, a failed executor."""
 from __future__ import annotations
 
+from typing import Any
+
 from ..scenario import ScenarioError
 
 
@@ -9,7 +11,10 @@ class SweepError(ScenarioError):
 
 
 class SweepInterrupted(KeyboardInterrupt):
-    """Ctrl-C (or SIGTERM) stopped the sweep; every finished row was kept. ``.table`` holds them."""
+    """Ctrl-C (or SIGTERM) stopped the sweep; every finished row was kept. ``.outcome`` (an
+    ``Outcome``) holds them."""
+
+    outcome: Any = None
 
 
 class SweepAborted(RuntimeError):

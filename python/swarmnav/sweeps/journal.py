@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+from typing import IO, Optional
 
 from .errors import SweepError
 
@@ -15,13 +16,15 @@ class Journal:
 
     def __init__(self, path: Path):
         self.path = path
-        self._f = None
+        self._f: Optional[IO[str]] = None
 
     def open(self) -> "Journal":
         self._f = open(self.path, "a", encoding="utf-8")
         return self
 
     def append(self, row: dict) -> None:
+        if self._f is None:
+            raise ValueError(f"{self.path}: the journal is not open")
         self._f.write(json.dumps(row, allow_nan=False, separators=(",", ":")) + "\n")
         self._f.flush()
         os.fsync(self._f.fileno())

@@ -31,7 +31,7 @@ def yaml_text(value: Any) -> str:
 
 def _concrete_paths(doc: Any, key: str, entry: ScenarioEntry, spec: SweepSpec, where: tuple) -> list:
     """Expands every ``*`` of ``key`` to the indices of that list in this scenario's document."""
-    paths = [([], doc)]
+    paths: list[tuple[list[str], Any]] = [([], doc)]
     for part in key.split("."):
         nxt = []
         for prefix, node in paths:
@@ -72,7 +72,7 @@ def plan(spec: Any) -> list:
     spec = as_spec(spec)
     keys = list(spec.grid)
     points = [dict(zip(keys, values)) for values in itertools.product(*(spec.grid[k] for k in keys))]
-    runs = []
+    runs: list[Run] = []
     for entry in spec.scenarios:
         for variant, variant_overrides in spec.variants.items():
             for point in points:

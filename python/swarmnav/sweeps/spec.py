@@ -159,8 +159,8 @@ def _read_scenario(path: Path, shown: str, source: str, where: tuple) -> Scenari
 def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") -> SweepSpec:
     """Validates a sweep spec (a dict as read from YAML); relative paths are taken from ``base``.
 
-    >>> spec = parse_spec({"scenarios": ["scenarios/open-field.yaml"], "seeds": 3})  # doctest: +SKIP
-    >>> spec.seeds, [s.name for s in spec.scenarios]                                  # doctest: +SKIP
+    >>> spec = parse_spec({"scenarios": ["scenarios/open-field.yaml"], "seeds": 3})
+    >>> spec.seeds, [s.name for s in spec.scenarios]
     ((0, 1, 2), ['open-field'])
     """
     source = str(source)
@@ -181,7 +181,8 @@ def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") 
             raise SweepError(source, (key,), f"must be text (got {doc[key]!r})")
 
     excluded = {p.resolve() for p, _, _ in _expand_paths(doc.get("exclude") or [], base, source, "exclude")}
-    scenarios, seen = [], {}
+    scenarios: list[ScenarioEntry] = []
+    seen: dict[str, Path] = {}
     for path, shown, i in _expand_paths(doc["scenarios"], base, source, "scenarios"):
         if path.resolve() in excluded or path.resolve() in {p for p in seen.values()}:
             continue
@@ -221,6 +222,7 @@ def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") 
         grid[key] = values
 
     variants_doc = doc.get("variants")
+    variants: dict[str, dict]
     if variants_doc is None:
         variants = {DEFAULT_VARIANT: {}}
     else:

@@ -6,6 +6,8 @@ configurations; ``run_study`` runs it, then writes ``DOCS/study/NAME.png`` (the 
 ``DOCS/study/NAME.md`` (the tables) and replaces the block between
 ``<!-- study:NAME:begin -->`` and ``<!-- study:NAME:end -->`` in ``DOCS/experiments.md``.
 
+The whole study is thousands of runs (minutes), so this example does not run in the tests:
+
 >>> from swarmnav.sweeps import run_study
 >>> s = run_study("studies/paper-claims.yaml", "runs/study", seeds=5)   # doctest: +SKIP
 >>> print(s.markdown)                                                    # doctest: +SKIP
@@ -16,8 +18,12 @@ import dataclasses
 import io
 import os
 import re
+import typing
 from pathlib import Path
 from typing import Any, Callable, Optional, Sequence
+
+if typing.TYPE_CHECKING:
+    from matplotlib.colors import ListedColormap
 
 from .. import atomic
 from .spec import SweepSpec, load_spec
@@ -99,13 +105,16 @@ def study_chart(summary: Sequence[dict], spec: SweepSpec, path: str | os.PathLik
     width = 0.8 / len(variants)
     x = np.arange(len(scenarios))
     fig, ax = plt.subplots(figsize=(max(6.0, 0.3 * len(scenarios) * len(variants) + 1.5), 4.8), dpi=120)
-    colors = plt.get_cmap("tab10").colors
+    # tab10 is a ListedColormap; its stubs type .colors as any array-like, it is a list here.
+    colors: Sequence[Any] = typing.cast("ListedColormap", plt.get_cmap("tab10")).colors  # type: ignore[assignment]
     for i, variant in enumerate(variants):
         rates, low, high = [], [], []
         for name in scenarios:
             s = cell.get((name, variant))
             if s is None or s["success_rate"] is None:
-                rates.append(np.nan), low.append(0.0), high.append(0.0)
+                rates.append(np.nan)
+                low.append(0.0)
+                high.append(0.0)
                 continue
             rates.append(s["success_rate"])
             low.append(max(0.0, s["success_rate"] - s["ci_low"]))
