@@ -5,10 +5,10 @@ controller of Terrones et al., "Local distributed control for multi-robot naviga
 Python sets scenarios up, runs them, and analyses and plots the results.
 
 >>> import swarmnav
->>> s = swarmnav.load_scenario("scenarios/paper-wall.yaml")            # doctest: +SKIP
->>> r = swarmnav.run(s)                                                 # doctest: +SKIP
->>> r.metrics["arrived"], r.positions.shape                             # doctest: +SKIP
-(9, (..., 9, 2))
+>>> s = swarmnav.load_scenario("scenarios/paper-wall.yaml")
+>>> r = swarmnav.run(s, progress=False)
+>>> r.metrics["arrived"], r.positions.shape[1:]
+(9, (9, 2))
 """
 import sys as _sys
 
@@ -25,7 +25,10 @@ _sys.modules[__name__ + ".traps"] = traps
 def sweep(spec, out, client=None, **options):
     """Runs a parameter sweep (see ``swarmnav.sweeps.sweep``); returns the run table (pandas).
 
-    >>> swarmnav.sweep("studies/benchmark-paper.yaml", out="runs/bench")   # doctest: +SKIP
+    >>> import swarmnav
+    >>> df = swarmnav.sweep({"scenarios": ["scenarios/open-field.yaml"], "seeds": 2}, out="runs/two", workers=0)
+    >>> df["success"].tolist()
+    [True, True]
     """
     from .sweeps import sweep as _sweep
 

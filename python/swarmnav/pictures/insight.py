@@ -4,10 +4,10 @@ The event timeline and the force plots need a run recorded with introspection
 (``swarmnav run SCENARIO --out DIR --introspection`` or ``swarmnav.run(s, introspection=True)``);
 the swarm curves (arrivals, clearance, line-of-sight groups) work on every run.
 
->>> import swarmnav, swarmnav.pictures.insight as insight                            # doctest: +SKIP
->>> r = swarmnav.run(swarmnav.load_scenario("scenarios/paper-wall.yaml"), introspection=True)  # doctest: +SKIP
->>> ax = insight.event_timeline(r)                                          # doctest: +SKIP
->>> curves = insight.swarm_curves(r)      # dict of numpy arrays            # doctest: +SKIP
+>>> import swarmnav, swarmnav.pictures.insight as insight
+>>> r = swarmnav.run(swarmnav.load_scenario("scenarios/paper-wall.yaml"), introspection=True, progress=False)
+>>> ax = insight.event_timeline(r)
+>>> curves = insight.swarm_curves(r)      # dict of numpy arrays
 """
 from __future__ import annotations
 

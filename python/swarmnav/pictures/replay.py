@@ -11,8 +11,9 @@ are subsampled to at most ``max_robot_frames`` robot-frames (introspection to
 ``max_sight_robot_frames`` robot-frames and kept to ``max_sight_pairs`` pairs (the page
 then shows the latest computed ones).
 
->>> import swarmnav, swarmnav.pictures.replay                                      # doctest: +SKIP
->>> swarmnav.pictures.replay.write_replay(swarmnav.load_run("runs/paper-wall"), "wall.html")  # doctest: +SKIP
+>>> import swarmnav, swarmnav.pictures.replay
+>>> swarmnav.pictures.replay.write_replay(swarmnav.load_run("runs/paper-wall"), "wall.html")
+PosixPath('wall.html')
 """
 from __future__ import annotations
 

@@ -1,7 +1,8 @@
 """One HTML page per run: the metrics table and every picture, embedded (PNG as base64).
 
->>> import swarmnav, swarmnav.pictures.report                                      # doctest: +SKIP
->>> swarmnav.pictures.report.write_report(swarmnav.load_run("runs/paper-wall"), "runs/paper-wall/report.html")  # doctest: +SKIP
+>>> import swarmnav, swarmnav.pictures.report
+>>> swarmnav.pictures.report.write_report(swarmnav.load_run("runs/paper-wall"), "runs/paper-wall/report.html")
+PosixPath('runs/paper-wall/report.html')
 """
 from __future__ import annotations
 

@@ -21,8 +21,8 @@ def load_scenario(path, overrides=()) -> Scenario:
     ``overrides`` are ``"KEY.PATH=VALUE"`` strings (VALUE read as YAML), applied before
     validation. Raises ``ScenarioError`` for any problem with the file.
 
-    >>> s = load_scenario("scenarios/open-field.yaml", ["world.seed=4"])  # doctest: +SKIP
-    >>> s.world.seed, len(s.robot_table())  # doctest: +SKIP
+    >>> s = load_scenario("scenarios/open-field.yaml", ["world.seed=4"])
+    >>> s.world.seed, len(s.robot_table())
     (4, 9)
     """
     source = os.fspath(path)

@@ -8,8 +8,8 @@ traps it was never tuned on: ``swarmnav.traps.scenario(family, seed)`` returns a
 Scenario.
 
 >>> from swarmnav import traps
->>> s = traps.scenario("u", seed=3)                      # doctest: +SKIP
->>> s.name                                               # doctest: +SKIP
+>>> s = traps.scenario("u", seed=3)
+>>> s.name
 'trap-u-3'
 """
 from __future__ import annotations

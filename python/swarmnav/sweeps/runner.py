@@ -31,9 +31,10 @@ A run's status is ``ok``, ``invalid`` (the overrides make the scenario invalid),
 message; also a run that killed its worker process).
 
 >>> from swarmnav.sweeps import sweep
->>> df = sweep({"scenarios": ["scenarios/open-field.yaml"], "seeds": 4,
-...             "grid": {"controller.d_formation": [3.5, 4.0]}}, out="runs/demo-sweep")  # doctest: +SKIP
->>> df.groupby("controller.d_formation")["success"].mean()                             # doctest: +SKIP
+>>> df = sweep({"scenarios": ["scenarios/open-field.yaml"], "seeds": 2,
+...             "grid": {"controller.d_formation": [3.5, 4.0]}}, out="runs/demo-sweep", workers=2)
+>>> df.groupby("controller.d_formation")["success"].mean().to_dict()
+{3.5: 1.0, 4.0: 1.0}
 """
 from __future__ import annotations
 
@@ -236,8 +237,8 @@ def sweep(spec: Any, out: str | os.PathLike, client=None, *, workers: Optional[i
     ``workers`` (default: the number of cores; 0 runs in this process).
 
     >>> from swarmnav.sweeps import sweep
-    >>> df = sweep({"scenarios": ["scenarios/open-field.yaml"], "seeds": 2}, out="runs/s")  # doctest: +SKIP
-    >>> df[["scenario", "seed", "status", "success"]].values.tolist()                     # doctest: +SKIP
+    >>> df = sweep({"scenarios": ["scenarios/open-field.yaml"], "seeds": 2}, out="runs/s", workers=0)
+    >>> df[["scenario", "seed", "status", "success"]].values.tolist()
     [['open-field', 0, 'ok', True], ['open-field', 1, 'ok', True]]
     """
     return run_sweep(spec, out, workers=workers, client=client, resume=resume, progress=progress).table

@@ -6,8 +6,6 @@ parameters, the tests put a stand-in module in its place (or make the import fai
 
 from __future__ import annotations
 
-import doctest
-import importlib
 import json
 import math
 import pickle
@@ -409,12 +407,6 @@ def test_scenario_is_frozen():
         s.name = "other"
     with pytest.raises(Exception):
         s.world.dt = 1.0
-
-
-@pytest.mark.parametrize("module", ["swarmnav.scenario.overrides", "swarmnav.scenario.loading"])
-def test_docstring_examples(module):
-    results = doctest.testmod(importlib.import_module(module), raise_on_error=False)
-    assert results.attempted > 0 and results.failed == 0
 
 
 def test_large_crowd_validates_quickly():
