@@ -63,9 +63,6 @@ def _wait_for_cpu(pid: int, seconds: float, timeout: float) -> None:
 
 
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
-
-
-@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
 def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_path):
     scenario = tmp_path / "long.yaml"
     scenario.write_text(LONG_RUN)

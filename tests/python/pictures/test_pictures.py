@@ -18,13 +18,15 @@ import pytest
 import swarmnav
 from swarmnav.pictures import animate, insight, plot, replay, report
 from swarmnav.cli import main
+from support.required import missing
 
 REPO = Path(__file__).resolve().parents[3]
 SCENARIOS = REPO / "scenarios"
 
-matplotlib = pytest.importorskip("matplotlib")
+import matplotlib  # noqa: E402
+from PIL import Image  # noqa: E402
+
 matplotlib.use("Agg")
-Image = pytest.importorskip("PIL.Image")
 
 
 def _run(name: str, duration: float, introspection: bool):
@@ -260,8 +262,9 @@ def test_animate_forces_need_introspection(tmp_path, wall_run, intro_run):
     assert _gif_frames(out) == 3
 
 
-@pytest.mark.skipif(animate.ffmpeg_executable() is None, reason="no ffmpeg (apt-get install ffmpeg)")
 def test_animate_mp4(tmp_path, wall_run):
+    if animate.ffmpeg_executable() is None:
+        missing("ffmpeg", "no ffmpeg (apt-get install ffmpeg)")
     out = animate.animate(wall_run, tmp_path / "a.mp4", max_frames=8, progress=False)
     data = out.read_bytes()
     assert data[4:8] == b"ftyp" and len(data) > 2000

@@ -1,7 +1,8 @@
 """The HTML replay in a real headless Chromium (Debian's ``chromium``, driven by Playwright).
 
 Skipped when Playwright or Chromium is missing, unless SWARMNAV_REQUIRE_BROWSER=1 (CI sets
-it after .ci/browser-deps.sh installed both), where a missing browser fails instead.
+it after .ci/browser-deps.sh installed both), where a missing browser fails instead
+(support/required.py).
 """
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import pytest
 
 import swarmnav
 from swarmnav.pictures import replay
+from support.required import missing
 
 pytestmark = pytest.mark.browser
 
@@ -24,9 +26,7 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-b
 
 
 def _missing(reason: str):
-    if os.environ.get("SWARMNAV_REQUIRE_BROWSER") == "1":
-        pytest.fail(f"{reason} (SWARMNAV_REQUIRE_BROWSER=1; run .ci/browser-deps.sh)")
-    pytest.skip(reason)
+    missing("browser", reason)
 
 
 def _chromium() -> str:

@@ -16,7 +16,8 @@ def test_controller_accepts_anything_scalar_without_engine(no_engine):
 
 
 def test_controller_against_the_real_engine():
-    core = pytest.importorskip("swarmnav._core")
+    from swarmnav import _core as core
+
     names = [p["name"] for p in core.controller_parameters()]
     assert "d_formation" in names  # SPEC section 6 names it
     s = parse_scenario(edited({("controller",): {"d_formation": 3, "kind": "paper"}}))

@@ -14,14 +14,9 @@ from pathlib import Path
 import pytest
 
 pytestmark = pytest.mark.dask
-try:
-    import distributed
-except ImportError:
-    if os.environ.get("CI"):  # CI must run these: .ci/sweep-deps.sh installs Dask
-        raise
-    pytest.skip("needs Dask distributed: pip install 'swarmnav[dask]'", allow_module_level=True)
-pd = pytest.importorskip("pandas", reason="sweeps need pandas (pip install '.[sweep]')")
-pytest.importorskip("pyarrow", reason="sweeps need pyarrow (pip install '.[sweep]')")
+# Installed by the README's test command (pip install ".[test,sweep,dask]"): missing is a failure.
+import distributed  # noqa: E402
+import pandas as pd  # noqa: E402
 
 from swarmnav.sweeps import JOURNAL, sweep  # noqa: E402
 
