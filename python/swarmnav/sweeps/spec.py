@@ -1,7 +1,6 @@
 """The sweep spec: read a YAML file or a dict, validate it, and name every problem by its key path."""
 from __future__ import annotations
 
-import dataclasses
 import difflib
 import glob
 import hashlib
@@ -11,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError, ValidationInfo, field_validator, model_validator
 
 from ..scenario import ScenarioError, StrictLoader, parse_scenario, yaml_error_reason
 from .errors import SweepError
@@ -20,33 +20,15 @@ SPEC_KEYS = ("name", "description", "scenarios", "exclude", "seeds", "overrides"
 DEFAULT_VARIANT = "default"
 
 
-@dataclasses.dataclass(frozen=True)
-class ScenarioEntry:
+class ScenarioEntry(BaseModel):
     """One scenario file of a sweep, read once by the parent and shipped to the workers."""
+
+    model_config = ConfigDict(frozen=True)
 
     name: str
     source: str  # as the spec gave it (for messages and the run directory), never absolute
     doc: dict
     digest: str
-
-
-@dataclasses.dataclass(frozen=True)
-class SweepSpec:
-    """A validated sweep spec. ``variants`` always has at least one entry."""
-
-    source: str
-    name: str
-    description: str
-    scenarios: tuple
-    seeds: tuple
-    overrides: dict
-    grid: dict
-    variants: dict
-
-    def to_dict(self) -> dict:
-        return {"name": self.name, "description": self.description,
-                "scenarios": [s.source for s in self.scenarios], "seeds": list(self.seeds),
-                "overrides": self.overrides, "grid": self.grid, "variants": self.variants}
 
 
 _KEY_PART = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*|\d+|\*")
@@ -156,49 +138,131 @@ def _read_scenario(path: Path, shown: str, source: str, where: tuple) -> Scenari
     return ScenarioEntry(name=scenario.name, source=shown, doc=doc, digest=hashlib.sha256(data).hexdigest())
 
 
-def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") -> SweepSpec:
-    """Validates a sweep spec (a dict as read from YAML); relative paths are taken from ``base``.
+class SweepSpec(BaseModel):
+    """A validated sweep spec (frozen): build it with ``parse_spec`` or ``load_spec``.
 
-    >>> spec = parse_spec({"scenarios": ["scenarios/open-field.yaml"], "seeds": 3})
-    >>> spec.seeds, [s.name for s in spec.scenarios]
-    ((0, 1, 2), ['open-field'])
+    Each field is validated from the spec document as written (``seeds: 20`` becomes the seeds
+    0..19, ``scenarios:`` the files read and checked); a problem is a ``SweepError`` naming its
+    key path. ``variants`` always has at least one entry.
     """
-    source = str(source)
-    base = Path(base)
-    if not isinstance(doc, dict):
-        raise SweepError(source, (), "a sweep spec is a mapping with scenarios:, seeds: and optionally "
-                                     f"grid:, overrides:, variants: (got {type(doc).__name__})")
-    for key in doc:
-        if key not in SPEC_KEYS:
-            close = difflib.get_close_matches(str(key), SPEC_KEYS, n=1)
-            hint = f"did you mean {close[0]!r}?" if close else f"allowed: {', '.join(SPEC_KEYS)}"
-            raise SweepError(source, (str(key),), f"unknown key {key!r}; {hint}")
-    for key in ("scenarios", "seeds"):
-        if key not in doc:
-            raise SweepError(source, (key,), "is required")
-    for key in ("name", "description"):
-        if key in doc and not isinstance(doc[key], str):
-            raise SweepError(source, (key,), f"must be text (got {doc[key]!r})")
 
-    excluded = {p.resolve() for p, _, _ in _expand_paths(doc.get("exclude") or [], base, source, "exclude")}
-    scenarios: list[ScenarioEntry] = []
-    seen: dict[str, Path] = {}
-    for path, shown, i in _expand_paths(doc["scenarios"], base, source, "scenarios"):
-        if path.resolve() in excluded or path.resolve() in {p for p in seen.values()}:
-            continue
-        entry = _read_scenario(path, shown, source, ("scenarios", i))
-        if entry.name in seen:
-            raise SweepError(source, ("scenarios", i), f"{shown} and another file are both named {entry.name!r}; "
-                                                       "a sweep tells scenarios apart by name")
-        seen[entry.name] = path.resolve()
-        scenarios.append(entry)
-    if not scenarios:
-        raise SweepError(source, ("scenarios",), "no scenario left after exclude:")
+    model_config = ConfigDict(frozen=True, extra="forbid")
 
-    seeds = _seeds(doc["seeds"], source)
-    overrides = override_map(doc.get("overrides"), source, ("overrides",))
+    name: str
+    description: str = ""
+    exclude: tuple = ()
+    scenarios: tuple[ScenarioEntry, ...]
+    seeds: tuple[int, ...]
+    overrides: dict[str, Any] = {}
+    grid: dict[str, list] = {}
+    variants: dict[str, dict[str, Any]] = {DEFAULT_VARIANT: {}}
 
-    grid_doc = doc.get("grid") or {}
+    _source: str = PrivateAttr(default="<spec>")
+
+    @property
+    def source(self) -> str:
+        """Where the spec came from (a file path, or ``"<spec>"``)."""
+        return self._source
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "description": self.description,
+                "scenarios": [s.source for s in self.scenarios], "seeds": list(self.seeds),
+                "overrides": self.overrides, "grid": self.grid, "variants": self.variants}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _a_mapping(cls, doc: Any, info: ValidationInfo) -> Any:
+        source = _context(info)[0]
+        if not isinstance(doc, dict):
+            raise SweepError(source, (), "a sweep spec is a mapping with scenarios:, seeds: and optionally "
+                                         f"grid:, overrides:, variants: (got {type(doc).__name__})")
+        if doc.get("name", "") == "":  # no name (or an empty one): the spec file's
+            doc = {**doc, "name": Path(source).stem}
+        return doc
+
+    @field_validator("name", "description", mode="before")
+    @classmethod
+    def _text(cls, value: Any, info: ValidationInfo) -> Any:
+        if not isinstance(value, str):
+            raise SweepError(_context(info)[0], (str(info.field_name),), f"must be text (got {value!r})")
+        return value
+
+    @field_validator("exclude", mode="before")
+    @classmethod
+    def _exclude(cls, value: Any, info: ValidationInfo) -> tuple:
+        source, base = _context(info)
+        return tuple(p.resolve() for p, _, _ in _expand_paths(value or [], base, source, "exclude"))
+
+    @field_validator("scenarios", mode="before")
+    @classmethod
+    def _scenarios(cls, value: Any, info: ValidationInfo) -> tuple:
+        source, base = _context(info)
+        excluded = set(info.data.get("exclude", ()))
+        scenarios: list[ScenarioEntry] = []
+        seen: dict[str, Path] = {}
+        for path, shown, i in _expand_paths(value, base, source, "scenarios"):
+            if path.resolve() in excluded or path.resolve() in set(seen.values()):
+                continue
+            entry = _read_scenario(path, shown, source, ("scenarios", i))
+            if entry.name in seen:
+                raise SweepError(source, ("scenarios", i), f"{shown} and another file are both named "
+                                                           f"{entry.name!r}; a sweep tells scenarios apart by name")
+            seen[entry.name] = path.resolve()
+            scenarios.append(entry)
+        if not scenarios:
+            raise SweepError(source, ("scenarios",), "no scenario left after exclude:")
+        return tuple(scenarios)
+
+    @field_validator("seeds", mode="before")
+    @classmethod
+    def _seeds(cls, value: Any, info: ValidationInfo) -> tuple:
+        return _seeds(value, _context(info)[0])
+
+    @field_validator("overrides", mode="before")
+    @classmethod
+    def _overrides(cls, value: Any, info: ValidationInfo) -> dict:
+        return override_map(value, _context(info)[0], ("overrides",))
+
+    @field_validator("grid", mode="before")
+    @classmethod
+    def _grid(cls, value: Any, info: ValidationInfo) -> dict:
+        return _grid(value, _context(info)[0])
+
+    @field_validator("variants", mode="before")
+    @classmethod
+    def _variants(cls, value: Any, info: ValidationInfo) -> dict:
+        source = _context(info)[0]
+        if value is None:
+            return {DEFAULT_VARIANT: {}}
+        if not isinstance(value, dict) or not value:
+            raise SweepError(source, ("variants",), "must be a mapping of name: {KEY.PATH: VALUE, ...}")
+        grid = info.data.get("grid", {})
+        variants = {}
+        for name, ov in value.items():
+            if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.+-]+", name):
+                raise SweepError(source, ("variants", str(name)), "a variant name is letters, digits and _.+-")
+            variants[name] = override_map(ov, source, ("variants", name))
+            clash = sorted(set(variants[name]) & set(grid))
+            if clash:
+                raise SweepError(source, ("variants", name, clash[0]), "is also a grid key; set it in one place")
+        return variants
+
+    @model_validator(mode="after")
+    def _overrides_not_in_grid(self, info: ValidationInfo) -> "SweepSpec":
+        for key in self.overrides:
+            if key in self.grid:
+                raise SweepError(_context(info)[0], ("overrides", key), "is also a grid key; set it in one place")
+        return self
+
+
+def _context(info: ValidationInfo) -> tuple[str, Path]:
+    """(source, base folder) of the spec being validated."""
+    context = info.context or {}
+    return context.get("source", "<spec>"), context.get("base", Path("."))
+
+
+def _grid(value: Any, source: str) -> dict:
+    grid_doc = value or {}
     if not isinstance(grid_doc, dict):
         raise SweepError(source, ("grid",), f"must be a mapping of KEY.PATH: [values] (got {type(grid_doc).__name__})")
     grid: dict = {}
@@ -220,28 +284,43 @@ def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") 
         if dupes:
             raise SweepError(source, ("grid", str(k)), f"the value {dupes[0]!r} is given twice")
         grid[key] = values
+    return grid
 
-    variants_doc = doc.get("variants")
-    variants: dict[str, dict]
-    if variants_doc is None:
-        variants = {DEFAULT_VARIANT: {}}
-    else:
-        if not isinstance(variants_doc, dict) or not variants_doc:
-            raise SweepError(source, ("variants",), "must be a mapping of name: {KEY.PATH: VALUE, ...}")
-        variants = {}
-        for name, ov in variants_doc.items():
-            if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.+-]+", name):
-                raise SweepError(source, ("variants", str(name)), "a variant name is letters, digits and _.+-")
-            variants[name] = override_map(ov, source, ("variants", name))
-            clash = sorted(set(variants[name]) & set(grid))
-            if clash:
-                raise SweepError(source, ("variants", name, clash[0]), "is also a grid key; set it in one place")
-    for key in overrides:
-        if key in grid:
-            raise SweepError(source, ("overrides", key), "is also a grid key; set it in one place")
 
-    return SweepSpec(source=source, name=doc.get("name") or Path(source).stem, description=doc.get("description", ""),
-                     scenarios=tuple(scenarios), seeds=seeds, overrides=overrides, grid=grid, variants=variants)
+#: The first problem reported: an unknown key, then a missing one, then the rest in file order.
+_RANK = {"extra_forbidden": 0, "missing": 1}
+
+
+def _as_sweep_error(exc: ValidationError, source: str) -> SweepError:
+    errors = exc.errors(include_url=False)
+    first = min(enumerate(errors), key=lambda ie: (_RANK.get(ie[1]["type"], 2), ie[0]))[1]
+    raised = (first.get("ctx") or {}).get("error")
+    if isinstance(raised, SweepError):  # a validator's own message, with its key path
+        return raised
+    key = str(first["loc"][0]) if first["loc"] else ""
+    if first["type"] == "extra_forbidden":
+        close = difflib.get_close_matches(key, SPEC_KEYS, n=1)
+        hint = f"did you mean {close[0]!r}?" if close else f"allowed: {', '.join(SPEC_KEYS)}"
+        return SweepError(source, (key,), f"unknown key {key!r}; {hint}")
+    if first["type"] == "missing":
+        return SweepError(source, (key,), "is required")
+    return SweepError(source, tuple(first["loc"]), first["msg"])
+
+
+def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") -> SweepSpec:
+    """Validates a sweep spec (a dict as read from YAML); relative paths are taken from ``base``.
+
+    >>> spec = parse_spec({"scenarios": ["scenarios/open-field.yaml"], "seeds": 3})
+    >>> spec.seeds, [s.name for s in spec.scenarios]
+    ((0, 1, 2), ['open-field'])
+    """
+    source = str(source)
+    try:
+        spec = SweepSpec.model_validate(doc, context={"source": source, "base": Path(base)})
+    except ValidationError as exc:
+        raise _as_sweep_error(exc, source) from None
+    spec._source = source
+    return spec
 
 
 def load_spec(path: str | os.PathLike) -> SweepSpec:

@@ -158,7 +158,7 @@ def run_study(spec_path: str | os.PathLike = "studies/paper-claims.yaml", out: s
     """
     spec = load_spec(spec_path)
     if seeds is not None:
-        spec = dataclasses.replace(spec, seeds=tuple(range(seeds)))
+        spec = spec.model_copy(update={"seeds": tuple(range(seeds))})
     say = say or (lambda _: None)
     runs = len(spec.scenarios) * len(spec.variants) * len(spec.seeds)
     say(f"study {spec.name}: {len(spec.scenarios)} scenarios x {len(spec.variants)} variants x "
