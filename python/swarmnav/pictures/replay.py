@@ -104,7 +104,8 @@ def _page_metrics(m: dict) -> dict:
     def count(v):
         return int(v) if isinstance(v, (int, np.integer)) and not isinstance(v, bool) else None
 
-    c = m.get("collisions") if isinstance(m.get("collisions"), dict) else {}
+    raw = m.get("collisions")
+    c = raw if isinstance(raw, dict) else {}
     sim_time = m.get("sim_time")
     return {"arrived": count(m.get("arrived")), "robots": count(m.get("robots")), "success": m.get("success") is True,
             "collisions": {"robot_robot": count(c.get("robot_robot")), "robot_obstacle": count(c.get("robot_obstacle"))},
