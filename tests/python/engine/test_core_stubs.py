@@ -24,6 +24,11 @@ def _public(names) -> set:
     return {n for n in names if not n.startswith("_")}
 
 
+def _same(stub: set, engine: set, where: str) -> None:
+    assert stub == engine, (f"python/swarmnav/_core.pyi is out of step with the bindings in {where}: "
+                            f"declare {sorted(engine - stub)}, remove {sorted(stub - engine)}")
+
+
 def _stub_members(node) -> dict:
     """name -> parameter names (None for a property) of the defs in a module or class body."""
     out = {}
@@ -51,9 +56,9 @@ def test_module_functions_and_classes_match():
     tree = _stub_tree()
     classes = {c.name: c for c in tree.body if isinstance(c, ast.ClassDef)}
     functions = _stub_members(tree)
-    assert set(classes) | set(functions) == _public(dir(_core))
+    _same(set(classes) | set(functions), _public(dir(_core)), "swarmnav._core")
     for name, params in functions.items():
-        assert params == _engine_params(getattr(_core, name)), name
+        assert params == _engine_params(getattr(_core, name)), f"_core.pyi: the parameters of {name}"
 
 
 @pytest.mark.parametrize("cls", ["World", "Controller"])
@@ -61,12 +66,12 @@ def test_class_members_match(cls):
     stub = next(c for c in _stub_tree().body if isinstance(c, ast.ClassDef) and c.name == cls)
     members = _stub_members(stub)
     engine = getattr(_core, cls)
-    assert set(members) == _public(dir(engine))
+    _same(set(members), _public(dir(engine)), cls)
     for name, params in members.items():
         attr = getattr(engine, name)
         assert (params is None) == isinstance(attr, property), f"{cls}.{name}: property or method"
         if params is not None:
-            assert params == _engine_params(attr), f"{cls}.{name}"
+            assert params == _engine_params(attr), f"_core.pyi: the parameters of {cls}.{name}"
     init = next(i for i in stub.body if isinstance(i, ast.FunctionDef) and i.name == "__init__") if cls == "World" else None
     if init is not None:
         assert [a.arg for a in init.args.args if a.arg != "self"] == _engine_params(engine.__init__)
