@@ -4,10 +4,10 @@
 
 #include <stdexcept>
 
-#include "swarmnav/behaviours.hpp"
-#include "swarmnav/controller_params.hpp"
-#include "swarmnav/paper_controller.hpp"
-#include "swarmnav/target_controller.hpp"
+#include "swarmnav/control/behaviours.hpp"
+#include "swarmnav/control/controller_params.hpp"
+#include "swarmnav/control/paper_controller.hpp"
+#include "swarmnav/control/target_controller.hpp"
 
 namespace py = pybind11;
 using namespace swarmnav;

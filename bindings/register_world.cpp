@@ -11,8 +11,8 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "swarmnav/shared_world.hpp"
-#include "swarmnav/world.hpp"
+#include "engine/shared_world.hpp"
+#include "engine/world.hpp"
 
 namespace py = pybind11;
 using namespace swarmnav;

@@ -1,25 +1,66 @@
-# The core library: everything the extension, swarm_bench and the tests share.
-add_library(swarmnav_core STATIC
-  src/obstacle.cpp
-  src/geometry_checks.cpp
-  src/obstacle_world.cpp
-  src/neighbour_grid.cpp
-  src/thread_pool.cpp
-  src/world.cpp
-  src/phi.cpp
-  src/target_controller.cpp
-  src/controller_params.cpp
-  src/group_behaviour.cpp
-  src/clustering.cpp
-  src/obstacle_behaviour.cpp
-  src/priority.cpp
-  src/paper_controller.cpp
+# The engine in three rooms, one target each; the include paths make the layering a build rule.
+#
+#   swarmnav_control  cpp/src/control, headers cpp/include/swarmnav/{vec2.hpp,control/}.
+#                     Eigen and nothing else: a controller sees its perception record and its
+#                     memory. The world, the spatial indices, the thread pool and Box2D are not on
+#                     its include path (Box2D's system header is fenced off, see below).
+#   swarmnav_spatial  cpp/src/spatial: neighbour grid, obstacle index and the Box2D adapter.
+#                     Box2D is PRIVATE here and linked nowhere else.
+#   swarmnav_engine   cpp/src/engine: the world and its step, sensing, monitor, recorder, shapes,
+#                     thread pool. Its public header is engine/world.hpp (include root cpp/src).
+# swarmnav_core is what the extension, swarm_bench and the tests link: all three.
+
+add_library(swarmnav_control STATIC
+  src/control/phi.cpp
+  src/control/group_behaviour.cpp
+  src/control/target_controller.cpp
+  src/control/controller_params.cpp
+  src/control/clustering.cpp
+  src/control/obstacle_behaviour.cpp
+  src/control/priority.cpp
+  src/control/paper_controller.cpp
 )
-target_include_directories(swarmnav_core
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# Eigen is part of the public API (Vec2); Box2D stays private: no b2 type in a public header.
-target_link_libraries(swarmnav_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE box2d::box2d)
+target_include_directories(swarmnav_control PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(swarmnav_control PUBLIC Eigen3::Eigen)
+
+# Box2D's headers sit in a system include directory that every compile sees. For the control
+# target, a fence directory searched first shadows each of them with a header that stops the build.
+set(SWARMNAV_CONTROL_FENCE ${CMAKE_CURRENT_BINARY_DIR}/control_fence)
+get_target_property(_box2d_includes box2d::box2d INTERFACE_INCLUDE_DIRECTORIES)
+if(NOT _box2d_includes)
+  set(_box2d_includes /usr/include /usr/local/include)
+endif()
+foreach(_dir IN LISTS _box2d_includes)
+  file(GLOB _box2d_headers RELATIVE ${_dir} ${_dir}/box2d/*.h)
+  foreach(_h IN LISTS _box2d_headers)
+    file(WRITE ${SWARMNAV_CONTROL_FENCE}/${_h}
+      "#error \"control room: <${_h}> is not visible here; a controller sees only its perception record and memory (docs/architecture.md)\"\n")
+  endforeach()
+endforeach()
+target_include_directories(swarmnav_control BEFORE PRIVATE ${SWARMNAV_CONTROL_FENCE})
+
+add_library(swarmnav_spatial STATIC
+  src/spatial/neighbour_grid.cpp
+  src/spatial/obstacle_world.cpp
+  src/spatial/robot_bodies.cpp
+)
+target_include_directories(swarmnav_spatial PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_link_libraries(swarmnav_spatial PUBLIC swarmnav_control PRIVATE box2d::box2d)
+
+add_library(swarmnav_engine STATIC
+  src/engine/shapes.cpp
+  src/engine/shape_checks.cpp
+  src/engine/thread_pool.cpp
+  src/engine/world.cpp
+  src/engine/sensing.cpp
+  src/engine/monitor.cpp
+  src/engine/recorder.cpp
+)
+target_include_directories(swarmnav_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_link_libraries(swarmnav_engine PUBLIC swarmnav_spatial swarmnav_control Threads::Threads)
+
+add_library(swarmnav_core INTERFACE)
+target_link_libraries(swarmnav_core INTERFACE swarmnav_engine)
 
 if(SWARMNAV_BUILD_BENCH)
   add_executable(swarm_bench bench/swarm_bench.cpp)

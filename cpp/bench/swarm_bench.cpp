@@ -21,9 +21,9 @@
 
 #include <time.h>
 
-#include "swarmnav/paper_controller.hpp"
-#include "swarmnav/target_controller.hpp"
-#include "swarmnav/world.hpp"
+#include "swarmnav/control/paper_controller.hpp"
+#include "swarmnav/control/target_controller.hpp"
+#include "engine/world.hpp"
 
 namespace {
 

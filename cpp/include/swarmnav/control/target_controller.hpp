@@ -1,0 +1,20 @@
+#pragma once
+/// @file target_controller.hpp
+/// The simplest controller: the paper's target term alone (eq. 2) with damping. A sanity baseline.
+#include "swarmnav/control/controller.hpp"
+
+namespace swarmnav {
+
+/// u = sat(q_target − q, u_max) − δ·p; ignores neighbours and obstacles.
+class TargetController final : public Controller {
+ public:
+  explicit TargetController(double u_max = 10.0, double damping = 0.5)
+      : u_max_(u_max), damping_(damping) {}
+  Decision decide(const Perception& perception, RobotMemory& memory) const override;
+  std::vector<std::string> eventNames() const override { return {"target_only"}; }
+
+ private:
+  double u_max_, damping_;
+};
+
+}  // namespace swarmnav

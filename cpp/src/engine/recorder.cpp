@@ -1,0 +1,69 @@
+// Record: the trajectory frames (positions, velocities, float64 or float32) every record_every
+// steps, and with introspection the decisions behind each frame (event, weights, terms, force).
+#include "engine/world_impl.hpp"
+
+namespace swarmnav {
+
+void World::Impl::record() {
+  if (def.record_every <= 0 || step % def.record_every != 0) return;
+  if (def.record_float32) {
+    frame_pos32.insert(frame_pos32.end(), pos.begin(), pos.end());
+    if (def.record_velocities) frame_vel32.insert(frame_vel32.end(), vel.begin(), vel.end());
+  } else {
+    frame_pos.insert(frame_pos.end(), pos.begin(), pos.end());
+    if (def.record_velocities) frame_vel.insert(frame_vel.end(), vel.begin(), vel.end());
+  }
+  frame_time.push_back(step * def.dt);
+  if (step == 0) recordIntrospection();  // frame 0 has no decision behind it
+  ++frames;
+}
+
+void World::Impl::recordIntrospection() {
+  if (!def.introspection || def.record_every <= 0 || step % def.record_every != 0) return;
+  const int N = n();
+  const bool fresh = step > 0;  // frame 0 has no decision behind it
+  for (int i = 0; i < N; ++i) {
+    const Decision d = fresh ? decisions[i] : Decision{};
+    frame_event.push_back(static_cast<std::uint8_t>(d.event));
+    for (int t = 0; t < kTermCount; ++t) frame_weights.push_back(static_cast<float>(d.weights[t]));
+    for (int t = 0; t < kTermCount; ++t) {
+      frame_terms.push_back(static_cast<float>(d.terms[t].x()));
+      frame_terms.push_back(static_cast<float>(d.terms[t].y()));
+    }
+    frame_forces.push_back(static_cast<float>(d.force.x()));
+    frame_forces.push_back(static_cast<float>(d.force.y()));
+  }
+}
+
+std::int64_t World::frameCount() const { return impl_->frames; }
+const std::vector<double>& World::framePositions() const { return impl_->frame_pos; }
+const std::vector<double>& World::frameVelocities() const { return impl_->frame_vel; }
+const std::vector<float>& World::framePositionsF32() const { return impl_->frame_pos32; }
+const std::vector<float>& World::frameVelocitiesF32() const { return impl_->frame_vel32; }
+const std::vector<double>& World::frameTimes() const { return impl_->frame_time; }
+const std::vector<std::uint8_t>& World::frameEvents() const { return impl_->frame_event; }
+const std::vector<float>& World::frameWeights() const { return impl_->frame_weights; }
+const std::vector<float>& World::frameTerms() const { return impl_->frame_terms; }
+const std::vector<float>& World::frameForces() const { return impl_->frame_forces; }
+
+std::uint64_t World::recordingBytes(std::int64_t steps) const {
+  const Impl& m = *impl_;
+  const std::int64_t k = m.def.record_every;
+  if (k <= 0 || steps < 0) return 0;
+  // Frames at the multiples of k in (step, step + steps], and frame 0 if the world has not started.
+  const std::int64_t from = m.step, to = m.step + steps;
+  const std::uint64_t frames = static_cast<std::uint64_t>(to / k - from / k + (m.started ? 0 : 1));
+  const std::uint64_t real = m.def.record_float32 ? 4 : 8;
+  std::uint64_t per_robot = 2 * real + (m.def.record_velocities ? 2 * real : 0);
+  if (m.def.introspection) per_robot += 1 + 16 + 32 + 8;
+  return frames * (per_robot * static_cast<std::uint64_t>(m.n()) + 8);
+}
+
+std::uint64_t World::recordedBytes() const {
+  const Impl& m = *impl_;
+  return m.frame_pos.size() * 8 + m.frame_vel.size() * 8 + m.frame_pos32.size() * 4 + m.frame_vel32.size() * 4 +
+         m.frame_time.size() * 8 + m.frame_event.size() + 4 * (m.frame_weights.size() + m.frame_terms.size() +
+                                                              m.frame_forces.size());
+}
+
+}  // namespace swarmnav

@@ -1,0 +1,333 @@
+// The world: owns robots, obstacles and their Box2D mirrors, and runs one synchronous step as
+// sense (perception records from a snapshot) → decide (one controller call per robot) →
+// commit (integrate and move) → monitor (arrivals, collision onsets, clearances) → record.
+//
+// Sense, decide and integration run fused in one parallel loop: robot i is sensed, decided and
+// integrated into the back buffer of the state while every other robot still reads the front
+// one (the snapshot of the step's start); then the two swap contents. Nothing a robot's perception
+// reads is written during that loop, so the result is the same as three separate loops, in any
+// order and on any number of threads.
+//
+// This file: lifecycle (settings, adding robots and obstacles, start) and the step itself. The
+// phases live next to it: sensing.cpp (sense), monitor.cpp (monitor), recorder.cpp (record).
+#include "engine/world.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <stdexcept>
+
+#include "engine/shape_checks.hpp"
+#include "engine/world_impl.hpp"
+
+namespace swarmnav {
+namespace {
+
+const char* kTermNames[kTermCount] = {"target", "group", "obstacle", "damping"};
+
+}  // namespace
+
+World::Impl::Scratch& World::Impl::threadScratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+World::World(const WorldDef& def) {
+  if (!(std::isfinite(def.dt) && def.dt > 0))
+    throw std::invalid_argument("world.dt: must be a finite number > 0 (got " + std::to_string(def.dt) + ")");
+  if (def.threads < 0 || def.threads > 1024)
+    throw std::invalid_argument("world.threads: must be 0 (all cores) to 1024 (got " +
+                                std::to_string(def.threads) + ")");
+  if (def.record_every < 0)
+    throw std::invalid_argument("world.record_every: must be >= 0 (got " +
+                                std::to_string(def.record_every) + ")");
+  impl_ = std::make_unique<Impl>(def);
+}
+
+World::~World() = default;
+
+int World::addObstacle(const ObstacleDef& def) {
+  if (impl_->started) throw std::logic_error("addObstacle: the world has already started");
+  ObstacleDef named = def;
+  const int index = static_cast<int>(impl_->obstacles.size());
+  if (named.name.empty()) named.name = "obstacles[" + std::to_string(index) + "]";
+  validateObstacle(named);
+  for (auto& piece : toPieces(named, index)) {
+    impl_->obstacle_world.add(piece, static_cast<int>(impl_->pieces.size()));
+    impl_->pieces.push_back(std::move(piece));
+  }
+  impl_->obstacles.push_back(std::move(named));
+  return index;
+}
+
+int World::addRobot(const RobotDef& r) {
+  if (impl_->started) throw std::logic_error("addRobot: the world has already started");
+  const int index = impl_->n();
+  const std::string who = "robot " + std::to_string(index);
+  auto bad = [&](const std::string& why) { throw std::invalid_argument(who + ": " + why); };
+  auto inRange = [](const Vec2& v) {
+    return finite(v) && std::abs(v.x()) < kMaxCoordinate && std::abs(v.y()) < kMaxCoordinate;
+  };
+  if (!inRange(r.position)) bad("position " + str(r.position) + " is not finite or beyond ±1e6 m");
+  if (!finite(r.velocity)) bad("velocity is not finite");
+  if (!inRange(r.target)) bad("target " + str(r.target) + " is not finite or beyond ±1e6 m");
+  if (!(std::isfinite(r.radius) && r.radius >= 0.01)) bad("radius must be >= 0.01 m (got " + std::to_string(r.radius) + ")");
+  if (!(std::isfinite(r.max_speed) && r.max_speed > 0)) bad("max_speed must be > 0 (got " + std::to_string(r.max_speed) + ")");
+  if (!(std::isfinite(r.vision_radius) && r.vision_radius > 0)) bad("vision_radius must be > 0 (got " + std::to_string(r.vision_radius) + ")");
+  if (!(std::isfinite(r.goal_radius) && r.goal_radius > 0)) bad("goal_radius must be > 0 (got " + std::to_string(r.goal_radius) + ")");
+  if (r.rays < 3 || r.rays > 4096) bad("rays must be 3 to 4096 (got " + std::to_string(r.rays) + ")");
+  if (r.group < 0) bad("group must be >= 0");
+  if (r.max_speed * impl_->def.dt >= r.radius)
+    bad("max_speed × dt = " + std::to_string(r.max_speed * impl_->def.dt) +
+        " m per step reaches the robot's radius " + std::to_string(r.radius) +
+        " m: collisions could be stepped over; lower dt or max_speed");
+  impl_->robots.push_back(r);
+  const Vec2 v0 = clampNorm(r.velocity, r.max_speed);
+  impl_->pos.insert(impl_->pos.end(), {r.position.x(), r.position.y()});
+  impl_->vel.insert(impl_->vel.end(), {v0.x(), v0.y()});
+  impl_->radius.push_back(r.radius);
+  return index;
+}
+
+void World::setController(std::shared_ptr<const Controller> controller) {
+  if (!controller) throw std::invalid_argument("setController: controller is null");
+  impl_->controller = std::move(controller);
+}
+
+void World::freeze() {
+  if (!impl_->started) impl_->start();
+}
+
+bool World::frozen() const { return impl_->started; }
+
+void World::Impl::start() {
+  const int N = n();
+  cell = 0.02;
+  for (const auto& r : robots) cell = std::max({cell, r.vision_radius, 2 * r.radius});
+  neighbours.resize(N);
+  readings.resize(N);
+  memories.resize(N);
+  decisions.resize(N);
+  overlaps.resize(N);
+  new_collisions.resize(N);
+  clear_rr.assign(N, 1e300);
+  clear_ro.assign(N, 1e300);
+  arrival.assign(N, -1);
+  pos_back.assign(pos.size(), 0.0);
+  blocks.assign(static_cast<std::size_t>((N + kBlock - 1) / kBlock), BlockSummary{});
+  for (const auto& r : robots) max_radius = std::max(max_radius, r.radius);
+  vel_back.assign(vel.size(), 0.0);
+  ray_table_of.resize(N);
+  for (int i = 0; i < N; ++i) {
+    const int rays = robots[i].rays;
+    auto it = ray_tables.find(rays);
+    if (it == ray_tables.end()) {
+      std::vector<Vec2> dirs(rays);
+      for (int k = 0; k < rays; ++k) {
+        const double a = 2 * M_PI * k / rays;
+        dirs[k] = Vec2(std::cos(a), std::sin(a));
+      }
+      it = ray_tables.emplace(rays, std::move(dirs)).first;
+    }
+    ray_table_of[i] = &it->second;
+  }
+  if (def.robot_bodies) bodies.create(pos.data(), vel.data(), radius.data(), N);
+  // Obstacle cells a little larger than the vision radius: one cell list then answers every query.
+  obstacle_world.finalize(1.05 * cell + 0.5);
+  started = true;
+  grid.build(pos.data(), N, cell, vel.data(), radius.data());
+  monitorAll();  // the start state counts too (it should be clean: checkStart)
+  record();
+}
+
+std::int64_t World::step(std::int64_t count, const std::function<bool()>& keep_going) {
+  Impl& m = *impl_;
+  if (!m.started) m.start();
+  std::int64_t done = 0;
+  auto account = [&](double wall, const PhaseTimes& share) {
+    m.times.monitor += wall * share.monitor;
+    m.times.sense += wall * share.sense;
+    m.times.decide += wall * share.decide;
+    m.times.commit += wall * share.commit;
+  };
+  for (; done < count; ++done) {
+    if (keep_going && !keep_going()) break;
+    const auto t0 = Clock::now();
+    PhaseTimes loop_share, commit_share;
+    double tail = 0.0;
+    try {
+      m.fusedLoop(m.monitor_pending, loop_share, tail);
+    } catch (...) {
+      m.times.monitor += seconds(t0, Clock::now());
+      throw;
+    }
+    const auto t1 = Clock::now();
+    m.commit(commit_share);
+    m.recordIntrospection();  // the decisions behind the frame of the new state, before the next overwrite
+    const auto t2 = Clock::now();
+    // The fused loop's wall time, less the serial monitor reduction and recording at its end.
+    account(seconds(t0, t1) - tail, loop_share);
+    m.times.monitor += tail;
+    account(seconds(t1, t2), commit_share);
+  }
+  if (m.monitor_pending) {  // the last step's monitor and frame: outcome is complete on return
+    const auto t0 = Clock::now();
+    m.monitorAll();
+    m.record();
+    m.times.monitor += seconds(t0, Clock::now());
+  }
+  return done;
+}
+
+void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail) {
+  std::atomic<std::int64_t> monitor_ns{0}, sense_ns{0}, decide_ns{0}, commit_ns{0};
+  std::atomic<int> first_bad{INT_MAX};
+  const std::int64_t nblocks = static_cast<std::int64_t>(blocks.size());
+  sensed = false;  // the back buffer is being overwritten: until commit, perceptionOf re-senses
+  if (monitor_first) {
+    for (auto& blk : blocks) blk.monitored = false;
+    monitor_bound_rr = outcome.min_clearance_robot_robot;
+    monitor_bound_ro = outcome.min_clearance_robot_obstacle;
+  }
+  std::exception_ptr failure;
+  try {
+    pool.parallelFor(
+        nblocks,
+        [&](std::int64_t b, std::int64_t e) {
+          Scratch& s = threadScratch();
+          std::int64_t ns[4] = {0, 0, 0, 0};
+          int bad = INT_MAX;
+          for (std::int64_t blk = b; blk < e; ++blk) {
+            const std::int64_t lo = blk * kBlock, hi = std::min<std::int64_t>(n(), lo + kBlock);
+            const auto t0 = Clock::now();
+            if (monitor_first) monitorBlock(blk, s);
+            const auto t1 = Clock::now();
+            for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
+            const auto t2 = Clock::now();
+            for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
+            const auto t3 = Clock::now();
+            for (std::int64_t i = lo; i < hi; ++i) {
+              if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i));
+              else bad = std::min(bad, static_cast<int>(i));
+            }
+            const auto t4 = Clock::now();
+            ns[0] += nanos(t0, t1), ns[1] += nanos(t1, t2), ns[2] += nanos(t2, t3), ns[3] += nanos(t3, t4);
+          }
+          monitor_ns += ns[0], sense_ns += ns[1], decide_ns += ns[2], commit_ns += ns[3];
+          for (int cur = first_bad.load(); bad < cur && !first_bad.compare_exchange_weak(cur, bad);) {
+          }
+        },
+        1);
+  } catch (...) {
+    failure = std::current_exception();  // a controller threw: finish the monitor first
+  }
+  tail = 0.0;
+  if (monitor_first) {
+    const auto t0 = Clock::now();
+    Scratch s;
+    for (std::int64_t blk = 0; blk < nblocks; ++blk)
+      if (!blocks[blk].monitored) monitorBlock(blk, s);
+    reduceMonitor();
+    record();  // the frame of the state this loop sensed
+    monitor_pending = false;
+    tail = seconds(t0, Clock::now());
+  }
+  if (failure) std::rethrow_exception(failure);
+  const int i = first_bad.load();
+  if (i != INT_MAX) {
+    const Decision& d = decisions[i];
+    std::string culprit = "the total";
+    for (int k = 0; k < kTermCount; ++k)
+      if (!finite(d.terms[k]) || !std::isfinite(d.weights[k])) {
+        culprit = std::string("term '") + kTermNames[k] + "' = " + str(d.terms[k]);
+        break;
+      }
+    throw std::runtime_error("robot " + std::to_string(i) + " at step " + std::to_string(step + 1) +
+                             ": the force is not finite (" + culprit + ") at position " + str(q(i)));
+  }
+  const double total = static_cast<double>(monitor_ns + sense_ns + decide_ns + commit_ns);
+  share.monitor = total > 0 ? monitor_ns / total : 0.0;
+  share.sense = total > 0 ? sense_ns / total : 1.0;
+  share.decide = total > 0 ? decide_ns / total : 0.0;
+  share.commit = total > 0 ? commit_ns / total : 0.0;
+}
+
+void World::Impl::decideRobot(int i) {
+  decisions[i] = controller->decide(perception(i, pos.data(), vel.data()), memories[i]);
+}
+
+void World::Impl::integrateRobot(int i) {
+  // Semi-implicit Euler (SPEC section 2): p ← clamp(p + u·dt, v_max); q ← q + p·dt, into the back buffer.
+  const double dt = def.dt;
+  const Vec2 v = clampNorm(p(i) + decisions[i].force * dt, robots[i].max_speed);
+  vel_back[2 * i] = v.x();
+  vel_back[2 * i + 1] = v.y();
+  pos_back[2 * i] = pos[2 * i] + v.x() * dt;
+  pos_back[2 * i + 1] = pos[2 * i + 1] + v.y() * dt;
+}
+
+void World::Impl::commit(PhaseTimes& share) {
+  // The integrated state becomes the state; the old one stays behind as what this step sensed.
+  // Swap contents, not buffers: Python holds views of pos and vel, which must stay live.
+  std::swap_ranges(pos.begin(), pos.end(), pos_back.begin());
+  std::swap_ranges(vel.begin(), vel.end(), vel_back.begin());
+  sensed = true;
+  ++step;
+  // The Box2D mirror (one task per shard) and the neighbour grid of the new state (one task)
+  // are independent: they run side by side.
+  const std::int64_t shards = static_cast<std::int64_t>(bodies.shards());
+  std::atomic<std::int64_t> mirror_ns{0}, grid_ns{0};
+  pool.parallelFor(
+      shards + 1,
+      [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t task = b; task < e; ++task) {
+          const auto t0 = Clock::now();
+          if (task == 0) {
+            grid.build(pos.data(), n(), cell, vel.data(), radius.data());
+            grid_ns += nanos(t0, Clock::now());
+            continue;
+          }
+          bodies.sync(static_cast<int>(task - 1), pos.data(), vel.data());
+          mirror_ns += nanos(t0, Clock::now());
+        }
+      },
+      1);
+  const double total = static_cast<double>(mirror_ns + grid_ns);
+  share.commit = total > 0 ? mirror_ns / total : 0.0;
+  share.monitor = total > 0 ? grid_ns / total : 1.0;
+  monitor_pending = true;
+}
+
+int World::robotCount() const { return impl_->n(); }
+int World::obstacleCount() const { return static_cast<int>(impl_->obstacles.size()); }
+int World::threadCount() const { return impl_->pool.size(); }
+double World::dt() const { return impl_->def.dt; }
+double World::time() const { return impl_->step * impl_->def.dt; }
+std::int64_t World::stepCount() const { return impl_->step; }
+const double* World::positions() const { return impl_->pos.data(); }
+const double* World::velocities() const { return impl_->vel.data(); }
+const std::vector<std::int64_t>& World::arrivalSteps() const { return impl_->arrival; }
+const std::vector<CollisionEvent>& World::collisions() const { return impl_->collisions; }
+const Outcome& World::outcome() const { return impl_->outcome; }
+const PhaseTimes& World::phaseTimes() const { return impl_->times; }
+const RobotDef& World::robot(int i) const { return impl_->robots.at(i); }
+const ObstacleDef& World::obstacle(int i) const { return impl_->obstacles.at(i); }
+const std::vector<ObstaclePiece>& World::obstaclePieces() const { return impl_->pieces; }
+const std::vector<RobotMemory>& World::memories() const { return impl_->memories; }
+std::vector<std::string> World::eventNames() const { return impl_->controller->eventNames(); }
+
+std::vector<double> World::mirrorPositions() const { return impl_->bodies.positions(); }
+
+Perception World::perceptionOf(int i) {
+  Impl& m = *impl_;
+  if (i < 0 || i >= m.n()) throw std::out_of_range("robot index " + std::to_string(i) + " out of range");
+  if (!m.started) m.start();
+  if (m.sensed) return m.perception(i, m.pos_back.data(), m.vel_back.data());  // what the last step sensed
+  Impl::Scratch s;
+  m.senseRobot(i, s);  // step 0: sense the current state (the first step re-senses everyone anyway)
+  return m.perception(i, m.pos.data(), m.vel.data());
+}
+
+}  // namespace swarmnav

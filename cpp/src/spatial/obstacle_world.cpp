@@ -1,0 +1,303 @@
+#include "spatial/obstacle_world.hpp"
+
+#include <algorithm>
+#include <cfloat>
+
+namespace swarmnav {
+namespace {
+
+b2Vec2 toB2(const Vec2& v) { return b2Vec2(static_cast<float>(v.x()), static_cast<float>(v.y())); }
+
+/// Reads every leaf of the obstacle broad phase: piece index and the fat AABB Box2D stores.
+struct LeafReader {
+  const b2BroadPhase* broad_phase;
+  std::vector<std::pair<int, b2AABB>>* out;
+  bool QueryCallback(int32 proxy) {
+    const auto* fp = static_cast<const b2FixtureProxy*>(broad_phase->GetUserData(proxy));
+    out->emplace_back(static_cast<int>(fp->fixture->GetUserData().pointer), broad_phase->GetFatAABB(proxy));
+    return true;
+  }
+};
+
+}  // namespace
+
+ObstacleWorld::ObstacleWorld() : world_(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f))) {
+  b2BodyDef def;
+  def.type = b2_staticBody;
+  body_ = world_->CreateBody(&def);
+}
+
+void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
+  b2FixtureDef fd;
+  fd.userData.pointer = static_cast<uintptr_t>(piece_index);
+  b2CircleShape circle;
+  b2PolygonShape polygon;
+  if (piece.is_circle) {
+    circle.m_p = toB2(piece.center);
+    circle.m_radius = static_cast<float>(piece.radius);
+    fd.shape = &circle;
+  } else {
+    b2Vec2 pts[b2_maxPolygonVertices];
+    for (std::size_t k = 0; k < piece.points.size(); ++k) pts[k] = toB2(piece.points[k]);
+    polygon.Set(pts, static_cast<int32>(piece.points.size()));
+    fd.shape = &polygon;
+  }
+  if (static_cast<int>(fixtures_.size()) <= piece_index) {
+    fixtures_.resize(piece_index + 1, nullptr);
+    shapes_.resize(piece_index + 1);
+  }
+  fixtures_[piece_index] = body_->CreateFixture(&fd);
+  shapes_[piece_index] = piece;
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  indexed_.store(false, std::memory_order_release);  // the index must be rebuilt
+}
+
+void ObstacleWorld::finalize(double cell) {
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  buildIndex(cell);
+}
+
+void ObstacleWorld::ensureIndex() const {
+  if (indexed_.load(std::memory_order_acquire)) return;
+  std::lock_guard<std::mutex> lock(index_mutex_);
+  if (!indexed_.load(std::memory_order_relaxed)) buildIndex(cell_);
+}
+
+void ObstacleWorld::buildIndex(double cell) const {
+  cell_ = cell;
+  inv_cell_ = 1.0 / cell;
+  const int n = size();
+  pieces_.assign(n, Piece{});
+  // The fat AABBs exactly as Box2D's tree holds them (static bodies never move them again).
+  std::vector<std::pair<int, b2AABB>> leaves;
+  const b2BroadPhase& bp = world_->GetContactManager().m_broadPhase;
+  LeafReader reader{&bp, &leaves};
+  b2AABB all;
+  all.lowerBound.Set(-FLT_MAX, -FLT_MAX);
+  all.upperBound.Set(FLT_MAX, FLT_MAX);
+  bp.Query(&reader, all);
+  for (const auto& [k, fat] : leaves) pieces_[k].fat = fat;
+  std::uint64_t count = 0;
+  for (int k = 0; k < n; ++k) {
+    Piece& p = pieces_[k];
+    p.fixture = fixtures_[k];
+    const ObstaclePiece& s = shapes_[k];
+    if (s.is_circle) {
+      p.cx = s.center.x();
+      p.cy = s.center.y();
+      p.radius = s.radius;
+    } else {
+      double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+      for (const Vec2& v : s.points) {
+        x0 = std::min(x0, v.x()), y0 = std::min(y0, v.y());
+        x1 = std::max(x1, v.x()), y1 = std::max(y1, v.y());
+      }
+      p.cx = 0.5 * (x0 + x1);
+      p.cy = 0.5 * (y0 + y1);
+      for (const Vec2& v : s.points) p.radius = std::max(p.radius, std::hypot(v.x() - p.cx, v.y() - p.cy));
+    }
+    p.lo_x = p.fat.lowerBound.x, p.lo_y = p.fat.lowerBound.y;
+    p.hi_x = p.fat.upperBound.x, p.hi_y = p.fat.upperBound.y;
+    count += static_cast<std::uint64_t>(cellOf(p.hi_x) - cellOf(p.lo_x) + 3) *
+             static_cast<std::uint64_t>(cellOf(p.hi_y) - cellOf(p.lo_y) + 3);
+  }
+  std::uint64_t buckets = 16;
+  while (buckets < 2 * count) buckets <<= 1;
+  mask_ = buckets - 1;
+  // Each piece goes into every cell whose 3×3 block its box overlaps: its own cells, dilated by one.
+  struct Keyed {
+    std::uint32_t bucket;
+    std::int64_t cx, cy;
+    int piece;
+  };
+  std::vector<Keyed> keyed;
+  keyed.reserve(count);
+  for (int k = 0; k < n; ++k) {
+    const Piece& p = pieces_[k];
+    for (std::int64_t y = cellOf(p.lo_y) - 1; y <= cellOf(p.hi_y) + 1; ++y)
+      for (std::int64_t x = cellOf(p.lo_x) - 1; x <= cellOf(p.hi_x) + 1; ++x) keyed.push_back({bucket(x, y), x, y, k});
+  }
+  std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+    if (a.bucket != b.bucket) return a.bucket < b.bucket;
+    if (a.cx != b.cx) return a.cx < b.cx;
+    if (a.cy != b.cy) return a.cy < b.cy;
+    return a.piece < b.piece;
+  });
+  items_.clear();
+  runs_.clear();
+  start_.assign(buckets + 1, 0);
+  for (std::size_t e = 0; e < keyed.size(); ++e) {
+    const Keyed& k = keyed[e];
+    const Piece& p = pieces_[k.piece];
+    if (e == 0 || k.bucket != keyed[e - 1].bucket || k.cx != keyed[e - 1].cx || k.cy != keyed[e - 1].cy) {
+      runs_.push_back({k.cx, k.cy, static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e)});
+      ++start_[k.bucket + 1];
+    }
+    items_.push_back({p.cx, p.cy, p.radius, p.lo_x, p.lo_y, p.hi_x, p.hi_y, p.fixture, k.piece});
+    runs_.back().end = static_cast<std::uint32_t>(e + 1);
+  }
+  for (std::uint64_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
+  indexed_.store(true, std::memory_order_release);
+}
+
+template <class F>
+bool ObstacleWorld::forEachCandidate(const Vec2& c, double r, F&& f) const {
+  const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
+  auto cellList = [&](std::int64_t x, std::int64_t y, auto&& g) {
+    const std::uint32_t b = bucket(x, y);
+    for (std::uint32_t run = start_[b]; run < start_[b + 1]; ++run) {
+      const CellRun& cr = runs_[run];
+      if (cr.cx != x || cr.cy != y) continue;  // another cell in this bucket
+      for (std::uint32_t e = cr.begin; e < cr.end; ++e) g(items_[e]);
+      return;
+    }
+  };
+  if (r + m <= cell_) {
+    // The square lies inside the 3×3 cells around c's cell: that cell's list holds every candidate.
+    cellList(cellOf(c.x()), cellOf(c.y()), f);
+    return true;
+  }
+  // A larger square: lists of cells three apart tile it; a piece can come from several of them.
+  const double x0 = c.x() - r - m, y0 = c.y() - r - m, x1 = c.x() + r + m, y1 = c.y() + r + m;
+  const std::int64_t cx1 = cellOf(x1), cy1 = cellOf(y1);
+  for (std::int64_t y = cellOf(y0) + 1;; y += 3) {
+    for (std::int64_t x = cellOf(x0) + 1;; x += 3) {
+      cellList(x, y, [&](const Item& it) {
+        const Piece& p = pieces_[it.piece];
+        // Keep it from the first list that has it only: the one whose 3×3 block holds max(lo, x0).
+        const std::int64_t fx = cellOf(std::max(p.lo_x, x0)), fy = cellOf(std::max(p.lo_y, y0));
+        if (fx < x - 1 || fx > x + 1 || fy < y - 1 || fy > y + 1) return;
+        f(it);
+      });
+      if (x + 1 >= cx1) break;
+    }
+    if (y + 1 >= cy1) break;
+  }
+  return false;
+}
+
+void ObstacleWorld::gather(const Vec2& c, double r, std::vector<int>& out) const {
+  out.clear();
+  if (fixtures_.empty()) return;
+  ensureIndex();
+  // The query box exactly as b2World::QueryAABB would receive it, and Box2D's own overlap test.
+  b2AABB box;
+  box.lowerBound = toB2(Vec2(c.x() - r, c.y() - r));
+  box.upperBound = toB2(Vec2(c.x() + r, c.y() + r));
+  const bool sorted = forEachCandidate(c, r, [&](const Item& it) {
+    if (b2TestOverlap(pieces_[it.piece].fat, box)) out.push_back(it.piece);
+  });
+  if (!sorted) std::sort(out.begin(), out.end());
+}
+
+void ObstacleWorld::gatherDisk(const Vec2& c, double r, std::vector<int>& out) const {
+  out.clear();
+  if (fixtures_.empty()) return;
+  ensureIndex();
+  const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
+  const bool sorted = forEachCandidate(c, r, [&](const Item& it) {
+    const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + r + m;
+    if (dx * dx + dy * dy <= reach * reach) out.push_back(it.piece);
+  });
+  if (!sorted) std::sort(out.begin(), out.end());
+}
+
+void ObstacleWorld::gatherWithin(const Vec2& c, double reach, std::vector<int>& out) const {
+  gatherDisk(c, reach, out);  // the same test: bounding circle within reach (plus slack) of c
+}
+
+void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
+  out.origin = c;
+  out.length = length;
+  out.items.clear();
+  if (fixtures_.empty()) return;
+  ensureIndex();
+  const double base = std::abs(c.x()) + std::abs(c.y()) + length;
+  const double m = slack(base);
+  if (length + m <= cell_) {  // one cell list, already in ascending piece order
+    forEachCandidate(c, length, [&](const Item& it) {
+      const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + length + m;
+      if (dx * dx + dy * dy <= reach * reach)
+        out.items.push_back({dx, dy, it.radius + slack(base + it.radius), it.lo_x - c.x() - m, it.lo_y - c.y() - m,
+                             it.hi_x - c.x() + m, it.hi_y - c.y() + m, it.fixture});
+    });
+    return;
+  }
+  std::vector<int> order;
+  gatherDisk(c, length, order);
+  for (int k : order) {
+    const Piece& p = pieces_[k];
+    out.items.push_back({p.cx - c.x(), p.cy - c.y(), p.radius + slack(base + p.radius), p.lo_x - c.x() - m,
+                         p.lo_y - c.y() - m, p.hi_x - c.x() + m, p.hi_y - c.y() + m, p.fixture});
+  }
+}
+
+bool ObstacleWorld::blocked(const Around& a, const Vec2& to, double distance) const {
+  if (a.items.empty()) return false;
+  const double dx = to.x() - a.origin.x(), dy = to.y() - a.origin.y();
+  b2RayCastInput in;
+  in.p1.Set(static_cast<float>(a.origin.x()), static_cast<float>(a.origin.y()));
+  in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+  in.maxFraction = 1.0f;
+  const double len = distance, len2 = dx * dx + dy * dy;
+  for (const Around::Item& n : a.items) {
+    // As mayHit, with the centre relative to the origin already at hand.
+    const double along = n.vx * dx + n.vy * dy;
+    if (along < -n.reach * len || along > len2 + n.reach * len) continue;
+    const double across = n.vx * dy - n.vy * dx;
+    if (!(across * across <= n.reach * n.reach * len2 || len2 == 0.0)) continue;
+    if (!n.boxMayMeet(dx, dy)) continue;
+    b2RayCastOutput hit;
+    if (n.fixture->RayCast(&hit, in, 0)) return true;
+  }
+  return false;
+}
+
+bool ObstacleWorld::mayHit(int k, const Vec2& from, const Vec2& to) const {
+  // Segment against the piece's bounding circle grown by a slack that covers Box2D's float rounding.
+  const Piece& p = pieces_[k];
+  const double dx = to.x() - from.x(), dy = to.y() - from.y();
+  const double vx = p.cx - from.x(), vy = p.cy - from.y();
+  const double len2 = dx * dx + dy * dy;
+  const double len = std::sqrt(len2);
+  const double reach = p.radius + slack(std::abs(from.x()) + std::abs(from.y()) + len + p.radius);
+  const double along = vx * dx + vy * dy;  // |d| × projection of the centre on the segment's line
+  if (along < -reach * len || along > len2 + reach * len) return false;
+  const double across = vx * dy - vy * dx;  // |d| × distance of the centre from the line
+  return across * across <= reach * reach * len2 || len2 == 0.0;
+}
+
+double ObstacleWorld::rayCast(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const {
+  b2RayCastInput in;
+  in.p1 = toB2(from);
+  in.p2 = toB2(to);
+  in.maxFraction = 1.0f;
+  double best = 2.0;
+  if (!pieces.empty()) ensureIndex();
+  for (int k : pieces) {
+    if (!mayHit(k, from, to)) continue;  // Box2D would report no hit: skipping it changes nothing
+    b2RayCastOutput hit;
+    // Each piece is one child; keep the closest hit whatever the order (clip the ray as we go).
+    if (fixtures_[k]->RayCast(&hit, in, 0) && hit.fraction < best) {
+      best = hit.fraction;
+      in.maxFraction = hit.fraction;
+    }
+  }
+  return best;
+}
+
+bool ObstacleWorld::blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const {
+  b2RayCastInput in;
+  in.p1 = toB2(from);
+  in.p2 = toB2(to);
+  in.maxFraction = 1.0f;
+  if (!pieces.empty()) ensureIndex();
+  for (int k : pieces) {
+    if (!mayHit(k, from, to)) continue;
+    b2RayCastOutput hit;
+    if (fixtures_[k]->RayCast(&hit, in, 0)) return true;
+  }
+  return false;
+}
+
+}  // namespace swarmnav

@@ -1,0 +1,235 @@
+#pragma once
+// The Box2D adapter for static obstacles: a Box2D world that holds the obstacles only, so that
+// ray casts never pay for robots. Box2D keeps the shapes and does every exact ray cast; in front
+// of it sits a static hashed grid of the pieces, built once, that answers "which pieces are near"
+// without walking Box2D's tree, and a conservative bounding-circle test that skips the ray casts
+// that cannot hit. Read-only after finalize(): safe to query from many threads.
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "spatial/obstacle_piece.hpp"
+
+namespace swarmnav {
+
+class ObstacleWorld {
+ public:
+  ObstacleWorld();
+  /// Adds one convex piece as a fixture of a static body; the piece must be valid.
+  void add(const ObstaclePiece& piece, int piece_index);
+  bool empty() const { return fixtures_.empty(); }
+  int size() const { return static_cast<int>(fixtures_.size()); }
+
+  /// Builds the static grid of pieces with square cells of side `cell` (m). Called by the world
+  /// before its first step; a query before that builds it with a default cell (thread-safe).
+  void finalize(double cell);
+
+  /// Indices of the pieces whose Box2D bounding box (the broad-phase fat AABB) overlaps the square
+  /// of half-size r around c, sorted ascending: exactly the set b2World::QueryAABB reports.
+  void gather(const Vec2& c, double r, std::vector<int>& out) const;
+
+  /// Indices, sorted ascending, of every piece that a segment starting at c and no longer than r
+  /// could hit: a conservative superset (bounding circles within reach of the disk), never missing one.
+  void gatherDisk(const Vec2& c, double r, std::vector<int>& out) const;
+
+  /// Closest hit of the segment from→to against the given pieces (ascending indices).
+  /// @return the fraction of the segment at the hit, or a value > 1 when nothing is hit.
+  /// Pieces whose bounding circle the segment misses are skipped: the result is the one of
+  /// casting against every piece (a skipped piece could not report a hit).
+  double rayCast(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const;
+
+  /// Whether the segment from→to hits any of the given pieces (same answer as rayCast(...) <= 1).
+  bool blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const;
+
+  /// Indices, ascending, of every piece whose bounding circle comes within `reach` of c: a superset
+  /// of the pieces whose surface does.
+  void gatherWithin(const Vec2& c, double reach, std::vector<int>& out) const;
+
+  /// The pieces around one point, with what the culling tests need: one robot's obstacle sensing.
+  struct Around {
+    struct Item {
+      double vx, vy;  // bounding-circle centre relative to the origin
+      double reach;   // bounding-circle radius plus slack
+      double lx, ly, hx, hy;  // Box2D's fat AABB relative to the origin, grown by the slack
+      const b2Fixture* fixture;
+      /// Whether the segment origin→e can meet the box (separating axes x, y and the segment's
+      /// normal): false only when it surely cannot. Cuts long thin pieces, whose circle is loose.
+      bool boxMayMeet(double ex, double ey) const {
+        if (std::max(0.0, ex) < lx || std::min(0.0, ex) > hx || std::max(0.0, ey) < ly || std::min(0.0, ey) > hy)
+          return false;
+        const double c0 = ex * ly - ey * lx, c1 = ex * ly - ey * hx, c2 = ex * hy - ey * lx, c3 = ex * hy - ey * hx;
+        return !((c0 > 0 && c1 > 0 && c2 > 0 && c3 > 0) || (c0 < 0 && c1 < 0 && c2 < 0 && c3 < 0));
+      }
+    };
+    Vec2 origin{0.0, 0.0};
+    double length = 0.0;       // the longest segment the items may be tested with
+    std::vector<Item> items;   // ascending piece order
+    bool empty() const { return items.empty(); }
+  };
+
+  /// Fills `out` with gatherDisk(c, length) and the relative data of each piece.
+  void around(const Vec2& c, double length, Around& out) const;
+
+  /// blocked(pieces, a.origin, to) for the pieces of `a`; `distance` = ‖to − origin‖ ≤ a.length.
+  bool blocked(const Around& a, const Vec2& to, double distance) const;
+
+  /// The ring of range rays from a.origin, each of length a.length: for every k, the ray
+  /// origin→origin + dirs[k]·length is cast exactly as rayCast(pieces, origin, that end) would;
+  /// hit(k, fraction) is called, in ray order, for each ray that hits (fraction ≤ 1).
+  /// dirs must be unit vectors at angles 2πk/rays (the candidate rays of a piece come from its
+  /// angular extent; the exact culling test then runs on each).
+  template <class F>
+  void castRing(const Around& a, const Vec2* dirs, int rays, F&& hit) const;
+
+  /// atan2 within 2e-6 rad (a minimax polynomial; checked against std::atan2 in the tests).
+  static double fastAtan2(double y, double x) {
+    const double ax = std::abs(x), ay = std::abs(y);
+    const double a = std::min(ax, ay) / std::max(ax, ay), s = a * a;
+    double r = (((((-0.01172120 * s + 0.05265332) * s - 0.11643287) * s + 0.19354346) * s - 0.33262347) * s +
+                0.99997726) * a;
+    if (ay > ax) r = M_PI_2 - r;
+    if (x < 0) r = M_PI - r;
+    return y < 0 ? -r : r;
+  }
+
+  /// Slack for comparing double geometry with Box2D's float geometry: far larger than float
+  /// rounding at the given coordinate magnitude (relative 6e-8), so that every test stays conservative.
+  static double slack(double magnitude) { return 1e-4 + 4e-6 * magnitude; }
+
+ private:
+  struct Piece {
+    b2Fixture* fixture = nullptr;
+    b2AABB fat;               // Box2D's broad-phase box, as the tree stores it
+    double cx = 0, cy = 0;    // bounding circle centre
+    double radius = 0;        // bounding circle radius (exact geometry, no margin)
+    double lo_x = 0, lo_y = 0, hi_x = 0, hi_y = 0;  // the fat AABB in double
+  };
+
+  void ensureIndex() const;
+  void buildIndex(double cell) const;
+  /// Calls f(const Item&) for every piece whose fat AABB may overlap the square of half-size r
+  /// around c (a superset, each piece once, in ascending order when r + slack ≤ the cell size).
+  /// Returns false when the candidates came unsorted (large r: caller sorts).
+  template <class F>
+  bool forEachCandidate(const Vec2& c, double r, F&& f) const;
+  std::int64_t cellOf(double v) const { return static_cast<std::int64_t>(std::floor(v * inv_cell_)); }
+  std::uint32_t bucket(std::int64_t x, std::int64_t y) const {
+    const std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^
+                            static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full;
+    return static_cast<std::uint32_t>((h ^ (h >> 29)) & mask_);
+  }
+  /// Whether a segment from→to could hit piece k (conservative: false only when it surely cannot).
+  bool mayHit(int k, const Vec2& from, const Vec2& to) const;
+
+  std::unique_ptr<b2World> world_;
+  b2Body* body_ = nullptr;
+  std::vector<b2Fixture*> fixtures_;  // by piece index
+  std::vector<ObstaclePiece> shapes_;  // by piece index, for the bounding circles
+
+  // The grid index (mutable: built lazily and once, under index_mutex_).
+  mutable std::mutex index_mutex_;
+  mutable std::atomic<bool> indexed_{false};
+  mutable double cell_ = 4.0, inv_cell_ = 0.25;
+  mutable std::uint64_t mask_ = 0;
+  mutable std::vector<Piece> pieces_;
+  // Cell (x, y) lists every piece whose fat AABB overlaps the 3×3 cells around it, so that one
+  // lookup answers any query of reach up to a cell. A cell's list is one contiguous run of items,
+  // in ascending piece order, each carrying what the sensing tests read (no second lookup).
+  struct Item {
+    double cx, cy, radius;  // the piece's bounding circle
+    double lo_x, lo_y, hi_x, hi_y;  // Box2D's fat AABB
+    const b2Fixture* fixture;
+    int piece;
+  };
+  struct CellRun {
+    std::int64_t cx, cy;
+    std::uint32_t begin, end;  // items of the cell
+  };
+  mutable std::vector<std::uint32_t> start_;  // hash bucket → first run (CSR)
+  mutable std::vector<CellRun> runs_;
+  mutable std::vector<Item> items_;
+};
+
+template <class F>
+void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hit) const {
+  if (a.items.empty()) return;
+  const double length = a.length;
+  const Vec2& from = a.origin;
+  // Per-ray state of the closest-hit search; the pieces come in ascending order (outer loop),
+  // so each ray sees them in the order rayCast would, with the same clipping.
+  constexpr int kStack = 64;
+  double best_stack[kStack];
+  float clip_stack[kStack];
+  std::vector<double> best_heap;
+  std::vector<float> clip_heap;
+  double* best = best_stack;
+  float* clip = clip_stack;
+  if (rays > kStack) {
+    best_heap.resize(rays), clip_heap.resize(rays);
+    best = best_heap.data(), clip = clip_heap.data();
+  }
+  std::fill(best, best + rays, 2.0);
+  std::fill(clip, clip + rays, 1.0f);
+  b2RayCastInput in;
+  in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
+  const double step = 2 * M_PI / rays;
+  std::uint64_t hits = 0;  // rays (below 64) that hit something
+  auto tryRay = [&](const Around::Item& n, int r) {
+    const double dx = dirs[r].x(), dy = dirs[r].y();
+    const double along = n.vx * dx + n.vy * dy;
+    if (along < -n.reach || along > length + n.reach) return;
+    const double across = n.vx * dy - n.vy * dx;
+    if (std::abs(across) > n.reach) return;  // Box2D would report no hit: skipping changes nothing
+    if (!n.boxMayMeet(dx * length, dy * length)) return;
+    const Vec2 to = from + dirs[r] * length;  // the ray's end, computed as the caller would
+    in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+    in.maxFraction = clip[r];
+    b2RayCastOutput out;
+    if (n.fixture->RayCast(&out, in, 0) && out.fraction < best[r]) {
+      best[r] = out.fraction;
+      clip[r] = out.fraction;
+      if (r < 64) hits |= std::uint64_t{1} << r;
+    }
+  };
+  for (const Around::Item& n : a.items) {
+    const double d2 = n.vx * n.vx + n.vy * n.vy;
+    const double d = std::sqrt(d2);
+    if (d <= 1.001 * n.reach) {  // the origin is at (or inside) the circle: any ray may hit
+      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      continue;
+    }
+    // The rays within the circle's angular extent: the centre's direction (to 2e-6 rad) give or
+    // take asin(reach/d) ≤ x/√(1−x²), widened by 1e-4 rad and one ray either side; the exact
+    // test then runs on each candidate.
+    const double x = n.reach / d;
+    const double centre = fastAtan2(n.vy, n.vx), half = x / std::sqrt(1 - x * x) + 1e-4;
+    const int k0 = static_cast<int>(std::floor((centre - half) / step)) - 1;
+    const int k1 = static_cast<int>(std::ceil((centre + half) / step)) + 1;
+    if (k1 - k0 + 1 >= rays) {
+      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      continue;
+    }
+    for (int k = k0; k <= k1; ++k) {
+      int r = k < 0 ? k + rays : (k >= rays ? k - rays : k);  // k stays within one turn either side
+      if (r < 0 || r >= rays) r = ((k % rays) + rays) % rays;
+      tryRay(n, r);
+    }
+  }
+  if (rays <= 64) {
+    for (; hits; hits &= hits - 1) {  // the rays that hit, in ray order
+      const int r = __builtin_ctzll(hits);
+      hit(r, best[r]);
+    }
+    return;
+  }
+  for (int r = 0; r < rays; ++r)
+    if (best[r] <= 1.0) hit(r, best[r]);
+}
+
+}  // namespace swarmnav

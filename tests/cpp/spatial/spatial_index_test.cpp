@@ -1,0 +1,187 @@
+// The spatial room's indices against references: the neighbour grid's dense and hashed layouts
+// visit the same robots in the same order, and the obstacle index that replaces Box2D's tree
+// queries gives exactly Box2D's answers (gather, ring of rays, line of sight), also far from the
+// origin where float32 rounding matters.
+#include <gtest/gtest.h>
+
+#include <box2d/box2d.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "spatial/neighbour_grid.hpp"
+#include "spatial/obstacle_world.hpp"
+#include "support/rng.hpp"
+
+using namespace swarmnav;
+using swarmnav::test_support::Rng;
+
+TEST(NeighbourGrid, DenseAndHashedLayoutsVisitTheSameRobotsInTheSameOrder) {
+  Rng rng{11};
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE(trial);
+    const int n = 50 + 400 * trial;
+    const double spread = trial % 2 ? 30.0 : 200.0;
+    std::vector<double> pos(2 * n), vel(2 * n), rad(n);
+    for (int i = 0; i < n; ++i) {
+      pos[2 * i] = rng.uniform(-spread, spread) + (trial == 5 && i % 2 ? 5e4 : 0.0);  // 5: two far groups
+      pos[2 * i + 1] = rng.uniform(-spread, spread);
+      vel[2 * i] = rng.uniform(-2, 2), vel[2 * i + 1] = rng.uniform(-2, 2);
+      rad[i] = rng.uniform(0.1, 0.5);
+    }
+    NeighbourGrid dense, hashed;
+    dense.build(pos.data(), n, 4.0, vel.data(), rad.data());
+    hashed.build(pos.data(), n, 4.0, vel.data(), rad.data(), false);
+    EXPECT_EQ(dense.dense(), trial != 5 && spread < 100) << "layout chosen";
+    EXPECT_FALSE(hashed.dense());
+    for (int q = 0; q < 500; ++q) {
+      const Vec2 p = q < n ? Vec2(pos[2 * q], pos[2 * q + 1]) : Vec2(rng.uniform(-spread - 8, spread + 8), rng.uniform(-spread - 8, spread + 8));
+      const double reach = rng.uniform(0.0, 5.0);
+      for (int mode = 0; mode < 2; ++mode) {
+        std::vector<int> a, b;
+        auto collect = [](std::vector<int>& out) {
+          return [&out](const NeighbourGrid::Slot& s) { out.push_back(s.index); };
+        };
+        if (mode == 0) {
+          dense.forEachNearSlot(p, collect(a));
+          hashed.forEachNearSlot(p, collect(b));
+        } else {
+          dense.forEachNearSlotWithin(p, reach, collect(a));
+          hashed.forEachNearSlotWithin(p, reach, collect(b));
+          // Every robot within reach is visited.
+          for (int j = 0; j < n; ++j) {
+            const bool in3x3 = std::abs(std::floor(pos[2 * j] / 4.0) - std::floor(p.x() / 4.0)) <= 1 &&
+                               std::abs(std::floor(pos[2 * j + 1] / 4.0) - std::floor(p.y() / 4.0)) <= 1;
+            if (in3x3 && std::hypot(pos[2 * j] - p.x(), pos[2 * j + 1] - p.y()) <= reach) {
+              EXPECT_NE(std::find(a.begin(), a.end(), j), a.end()) << "robot " << j << " within reach";
+            }
+          }
+        }
+        ASSERT_EQ(a, b) << "query " << q << " mode " << mode;
+      }
+    }
+  }
+}
+
+TEST(ObstacleIndex, FastAtan2IsWithin2e6Radians) {
+  // castRing picks candidate rays by this angle, widened by 1e-4 rad and a ray: the error must stay far below.
+  Rng rng{3};
+  double worst = 0;
+  for (int k = 0; k < 200000; ++k) {
+    double x = rng.uniform(-1, 1), y = rng.uniform(-1, 1);
+    if (k % 7 == 0) x *= 1e-7;
+    if (k % 11 == 0) y *= 1e-7;
+    double e = std::abs(ObstacleWorld::fastAtan2(y, x) - std::atan2(y, x));
+    worst = std::max(worst, std::min(e, 2 * M_PI - e));
+  }
+  for (int k = 0; k <= 100000; ++k) {
+    const double a = k / 1e5;
+    worst = std::max(worst, std::abs(ObstacleWorld::fastAtan2(a, 1.0) - std::atan(a)));
+  }
+  EXPECT_LT(worst, 2e-6);
+}
+
+namespace {
+
+struct Collect : b2QueryCallback {
+  std::vector<int>* out;
+  bool ReportFixture(b2Fixture* f) override {
+    out->push_back(static_cast<int>(f->GetUserData().pointer));
+    return true;
+  }
+};
+
+}  // namespace
+
+TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
+  // gather == b2World::QueryAABB; the ring of rays and the line-of-sight test == casting against
+  // every gathered piece with Box2D; near the origin and 900 km away (float32 rounding).
+  Rng rng{7};
+  for (double offset : {0.0, 9e5}) {
+    SCOPED_TRACE(offset);
+    ObstacleWorld index;
+    b2World ref(b2Vec2(0, 0));
+    b2BodyDef bd;
+    b2Body* body = ref.CreateBody(&bd);
+    std::vector<b2Fixture*> fixtures;
+    for (int k = 0; k < 150; ++k) {
+      ObstaclePiece p;
+      const Vec2 c(offset + rng.uniform(-30, 30), 0.5 * offset + rng.uniform(-30, 30));
+      b2FixtureDef fd;
+      fd.userData.pointer = static_cast<uintptr_t>(k);
+      b2CircleShape circle;
+      b2PolygonShape polygon;
+      if (k % 3 == 0) {
+        p.is_circle = true;
+        p.center = c;
+        p.radius = rng.uniform(0.2, 2.0);
+        circle.m_p.Set(static_cast<float>(c.x()), static_cast<float>(c.y()));
+        circle.m_radius = static_cast<float>(p.radius);
+        fd.shape = &circle;
+      } else {
+        const double a = rng.uniform(0, M_PI), w = rng.uniform(0.1, 3), h = rng.uniform(0.1, 3);
+        const Vec2 ax(std::cos(a), std::sin(a)), ay(-ax.y(), ax.x());
+        p.points = {c - ax * w - ay * h, c + ax * w - ay * h, c + ax * w + ay * h, c - ax * w + ay * h};
+        b2Vec2 v[4];
+        for (int i = 0; i < 4; ++i) v[i].Set(static_cast<float>(p.points[i].x()), static_cast<float>(p.points[i].y()));
+        polygon.Set(v, 4);
+        fd.shape = &polygon;
+      }
+      index.add(p, k);
+      fixtures.push_back(body->CreateFixture(&fd));
+    }
+    index.finalize(4.7);
+    std::vector<int> got, want;
+    for (int q = 0; q < 3000; ++q) {
+      const Vec2 c(offset + rng.uniform(-35, 35), 0.5 * offset + rng.uniform(-35, 35));
+      const double r = rng.uniform(0.3, 6.0);  // within a cell and beyond it
+      index.gather(c, r, got);
+      want.clear();
+      Collect cb;
+      cb.out = &want;
+      b2AABB box;
+      box.lowerBound.Set(static_cast<float>(c.x() - r), static_cast<float>(c.y() - r));
+      box.upperBound.Set(static_cast<float>(c.x() + r), static_cast<float>(c.y() + r));
+      ref.QueryAABB(&cb, box);
+      std::sort(want.begin(), want.end());
+      ASSERT_EQ(got, want) << "query " << q;
+
+      const int rays = 3 + static_cast<int>(rng.next() % 62);
+      std::vector<Vec2> dirs(rays);
+      for (int k = 0; k < rays; ++k) dirs[k] = Vec2(std::cos(2 * M_PI * k / rays), std::sin(2 * M_PI * k / rays));
+      ObstacleWorld::Around around;
+      index.around(c, r, around);
+      std::vector<double> ring(rays, 3.0);
+      index.castRing(around, dirs.data(), rays, [&](int k, double f) { ring[k] = f; });
+      for (int k = 0; k < rays; ++k) {
+        const Vec2 to = c + dirs[k] * r;
+        b2RayCastInput in;
+        in.p1.Set(static_cast<float>(c.x()), static_cast<float>(c.y()));
+        in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+        in.maxFraction = 1.0f;
+        double best = 2.0;
+        for (int piece : want) {
+          b2RayCastOutput hit;
+          if (fixtures[piece]->RayCast(&hit, in, 0) && hit.fraction < best) {
+            best = hit.fraction;
+            in.maxFraction = hit.fraction;
+          }
+        }
+        ASSERT_EQ(ring[k], best <= 1.0 ? best : 3.0) << "query " << q << " ray " << k;
+        // Line of sight over a shorter segment along the same ray.
+        const double length = rng.uniform(0.0, r);
+        const Vec2 end = c + dirs[k] * length;
+        in.p2.Set(static_cast<float>(end.x()), static_cast<float>(end.y()));
+        in.maxFraction = 1.0f;
+        bool blocked = false;
+        for (int piece : want) {
+          b2RayCastOutput hit;
+          if (fixtures[piece]->RayCast(&hit, in, 0)) blocked = true;
+        }
+        ASSERT_EQ(index.blocked(around, end, (end - c).norm()), blocked) << "query " << q << " ray " << k;
+      }
+    }
+  }
+}
