@@ -10,12 +10,10 @@ from .scenario import CONTROLLER_KINDS, Scenario, ScenarioError
 
 
 def controller_config(scenario: Scenario) -> tuple[str, dict]:
-    """Splits the scenario's ``controller:`` section into (kind, parameter overrides)."""
+    """Splits the scenario's ``controller:`` section into (kind, parameter overrides). The loader
+    checked the kind; the engine checks it again when it builds the controller."""
     params = dict(scenario.controller)
-    kind = params.pop("kind", "paper")
-    if kind not in CONTROLLER_KINDS:
-        raise ScenarioError(scenario.source, ("controller", "kind"),
-                            f"must be one of {', '.join(CONTROLLER_KINDS)} (got {kind!r})")
+    kind = params.pop("kind", CONTROLLER_KINDS[0])
     return kind, params
 
 
