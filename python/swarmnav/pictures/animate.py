@@ -136,17 +136,18 @@ class _Scene:
         self.robots = P.draw_robots(ax, pos0, radius, self.colours, zorder=7, edge="0.1", linewidth=0.5)
         self.arrows = None
         if forces:
-            from .insight import TERM_COLOURS, contributions
+            from .insight import contributions, term_colours
 
             self.contrib = contributions(result)  # F×N×4×2
-            colours = [TERM_COLOURS[name] for name in TERM_NAMES for _ in range(n)]
+            term_colour = term_colours(TERM_NAMES)
+            colours = [c for c in term_colour for _ in range(n)]
             zeros = np.zeros(4 * n)
             self.arrows = ax.quiver(np.tile(pos0[:, 0], 4), np.tile(pos0[:, 1], 4), zeros, zeros, color=colours,
                                     angles="xy", scale_units="xy", scale=1.0, width=0.0035, headwidth=3.5,
                                     headlength=4, headaxislength=3.5, zorder=8)
             from matplotlib.lines import Line2D
 
-            handles = [Line2D([], [], color=TERM_COLOURS[name], linewidth=2, label=name) for name in TERM_NAMES]
+            handles = [Line2D([], [], color=c, linewidth=2, label=name) for name, c in zip(TERM_NAMES, term_colour)]
             ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
                       title="force terms\n(length ∝ √|F|)", title_fontsize=7, borderaxespad=0.0)
         self.label = ax.set_title("", fontsize=9, loc="left")
@@ -173,9 +174,9 @@ class _Scene:
                             [P.OBSTACLE_FACE, P.OBSTACLE_EDGE, P.SIGHT_COLOUR, "black"] +
                             list(P.group_colours(len(result.scenario.groups))))
         if forces:
-            from .insight import TERM_COLOURS
+            from .insight import term_colours
 
-            self.key_colours += list(TERM_COLOURS.values())
+            self.key_colours += term_colours(TERM_NAMES)
 
     def update(self, f: int, speed: float) -> None:
         r = self.result

@@ -20,6 +20,7 @@ from ..result import TERM_NAMES
 
 # Sign of each term in eq. 1: u = α·target + β·group + γ·obstacle − δ·damping.
 TERM_SIGNS = np.array([1.0, 1.0, 1.0, -1.0])
+# The pictures' colour of each force term (result.TERM_NAMES); a term not listed gets a spare.
 TERM_COLOURS = {"target": "#1a9850", "group": "#2166ac", "obstacle": "#d73027", "damping": "0.45"}
 WEIGHT_SYMBOLS = ("α", "β", "γ", "δ")
 
@@ -62,6 +63,12 @@ def event_colours(names) -> list[str]:
     """A colour for each event name (fixed for the known ones)."""
     spare = iter(_FALLBACK * 4)
     return [EVENT_COLOURS.get(n) or next(spare) for n in names]
+
+
+def term_colours(names) -> list[str]:
+    """A matplotlib colour for each force term name (fixed for the known ones)."""
+    spare = iter(_FALLBACK * 4)
+    return [TERM_COLOURS.get(n) or next(spare) for n in names]
 
 
 def contributions(result) -> np.ndarray:
@@ -227,9 +234,8 @@ def force_terms(result, ax=None, *, max_frames: int = 1500):
     mags = np.linalg.norm(c[frames], axis=-1)  # frames × N × 4
     active = _moving_mask(result, frames)
     t = result.times[frames]
-    for k, name in enumerate(TERM_NAMES):
+    for k, (name, colour) in enumerate(zip(TERM_NAMES, term_colours(TERM_NAMES))):
         mean, lo, hi = _bands(mags[:, :, k], active)
-        colour = TERM_COLOURS[name]
         ax.fill_between(t, lo, hi, color=colour, alpha=0.15, linewidth=0)
         ax.plot(t, mean, color=colour, linewidth=1.5, label=f"{WEIGHT_SYMBOLS[k]}·{name}")
     total = np.linalg.norm(np.asarray(_intro(result)["force"], np.float64)[frames], axis=-1)
@@ -252,9 +258,9 @@ def weights(result, ax=None, *, max_frames: int = 1500):
     frames = np.arange(0, w.shape[0], _frame_stride(w.shape[0], max_frames))
     active = _moving_mask(result, frames)
     t = result.times[frames]
-    for k, name in enumerate(TERM_NAMES):
+    for k, (name, colour) in enumerate(zip(TERM_NAMES, term_colours(TERM_NAMES))):
         mean, _, _ = _bands(w[frames, :, k], active)
-        ax.plot(t, mean, color=TERM_COLOURS[name], linewidth=1.5, label=f"{WEIGHT_SYMBOLS[k]} ({name})")
+        ax.plot(t, mean, color=colour, linewidth=1.5, label=f"{WEIGHT_SYMBOLS[k]} ({name})")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("weight")
     ax.set_xlim(float(result.times[0]), float(result.times[-1]))

@@ -51,6 +51,8 @@ def _stride(total: int, per: int, budget: int) -> int:
 def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_frames: int = 40_000,
                 max_sight_robot_frames: int = 200_000, max_sight_pairs: int = 250_000) -> dict:
     """The JSON-ready dictionary the replay page reads (see the template for its use)."""
+    from .insight import WEIGHT_SYMBOLS, term_colours
+
     pos = result.positions
     frames_total, n = pos.shape[:2]
     stride = _stride(frames_total, n, max_robot_frames)
@@ -95,6 +97,8 @@ def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_fram
         "sight": _sight(result, frames, n, max_sight_robot_frames, max_sight_pairs),
         "intro": _introspection(result, frames, n, max_intro_robot_frames),
         "terms": list(TERM_NAMES),
+        "term_colours": [_hex(c) for c in term_colours(TERM_NAMES)],
+        "weight_symbols": list(WEIGHT_SYMBOLS),
     }
     return data
 
