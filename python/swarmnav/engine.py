@@ -10,6 +10,7 @@ from typing import Optional
 
 import numpy as np
 
+from .python_controller import ControllerError
 from .result import Result
 from .scenario import Scenario
 from .world import build_world, controller_config, make_controller
@@ -19,19 +20,22 @@ __all__ = ["build_world", "compose_metrics", "controller_config", "make_controll
 
 def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: bool = False,
         progress: Optional[bool] = None, stop_when_arrived: bool = True,
-        duration: Optional[float] = None) -> Result:
+        duration: Optional[float] = None, controller=None) -> Result:
     """Runs a scenario to its duration (or until every robot has arrived) and returns the result.
 
     ``progress``: a progress bar on stderr (None: only when the run lasts more than 2 s).
+    ``controller``: a Python controller object to run instead of the scenario's (an object with
+    ``decide(batch)``, see swarmnav.python_controller).
     On Ctrl-C the KeyboardInterrupt carries the partial result as ``exc.result``
-    (metrics marked ``"interrupted": true``).
+    (metrics marked ``"interrupted": true``); so does the ControllerError of a Python
+    controller that failed.
 
     >>> import swarmnav
     >>> s = swarmnav.load_scenario("scenarios/open-field.yaml")
     >>> swarmnav.run(s, progress=False).metrics["success"]
     True
     """
-    world = build_world(scenario, threads=threads, introspection=introspection)
+    world = build_world(scenario, threads=threads, introspection=introspection, controller=controller)
     sim_duration = scenario.world.duration if duration is None else duration
     total = int(math.floor(sim_duration / scenario.world.dt + 1e-9))
     chunk = max(1, min(total // 100 or 1, 500))
@@ -51,7 +55,7 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
                 bar.update(ran)
             if stop_when_arrived and (world.arrival_steps >= 0).all():
                 break
-    except KeyboardInterrupt as exc:
+    except (KeyboardInterrupt, ControllerError) as exc:
         interrupted = True
         # The partial result rides on the interrupt (the CLI saves it).
         setattr(exc, "result", _collect(scenario, world, time.perf_counter() - started, interrupted, introspection))

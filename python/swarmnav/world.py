@@ -1,6 +1,7 @@
 """A scenario as an engine world: its obstacles, its robots and its controller, in ``swarmnav._core``."""
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Optional
 
 import numpy as np
@@ -17,6 +18,25 @@ def controller_config(scenario: Scenario) -> tuple[str, dict]:
     return kind, params
 
 
+def python_controller(scenario: Scenario, controller=None):
+    """The engine's PythonController for ``controller`` (an object with decide(batch)) or for the
+    scenario's ``controller.class``; a class that cannot be loaded raises ScenarioError."""
+    from . import python_controller as pc
+
+    if controller is not None:
+        return pc.engine_controller(pc.make(controller))
+    section = scenario.controller
+    base = Path(scenario.source).parent if scenario.source and not scenario.source.startswith("<") else None
+    try:
+        obj = pc.make(section["class"], section.get("options") or {}, base=base)
+    except ValueError as exc:
+        raise ScenarioError(scenario.source, ("controller", "class"), str(exc)) from None
+    try:
+        return pc.engine_controller(obj)
+    except ValueError as exc:
+        raise ScenarioError(scenario.source, ("controller", "class"), str(exc)) from None
+
+
 def make_controller(scenario: Scenario):
     """The engine controller the scenario asks for; bad parameters raise ScenarioError."""
     kind, params = controller_config(scenario)
@@ -30,10 +50,12 @@ def make_controller(scenario: Scenario):
 
 
 def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspection: bool = False,
-                record_every: Optional[int] = None, robots: bool = True):
+                record_every: Optional[int] = None, robots: bool = True, controller=None):
     """An engine world holding the scenario's obstacles and (unless ``robots=False``) its robots.
 
-    ``threads``: None takes ``world.threads`` from the scenario, else all cores.
+    ``threads``: None takes ``world.threads`` from the scenario, else all cores. ``controller``:
+    a Python controller object (``decide(batch)``, see swarmnav.python_controller) instead of
+    the scenario's controller.
     """
     w = scenario.world
     nthreads = threads if threads is not None else (w.threads or 0)
@@ -60,5 +82,8 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
             world.check_start()
         except ValueError as exc:
             raise ScenarioError(scenario.source, ("groups",), str(exc)) from None
-        world.set_controller(make_controller(scenario))
+        if controller is not None or scenario.controller.get("kind") == "python":
+            world.set_python_controller(python_controller(scenario, controller))
+        else:
+            world.set_controller(make_controller(scenario))
     return world

@@ -96,6 +96,8 @@ void World::setController(std::shared_ptr<const Controller> controller) {
   impl_->controller = std::move(controller);
 }
 
+void World::setBatchController(std::shared_ptr<BatchController> controller) { impl_->batch = std::move(controller); }
+
 void World::freeze() {
   if (!impl_->started) impl_->start();
 }
@@ -206,11 +208,15 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
             const auto t1 = Clock::now();
             for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
             const auto t2 = Clock::now();
-            for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
+            if (!batch) {  // a batch controller decides after the loop, for everyone at once
+              for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
+            }
             const auto t3 = Clock::now();
-            for (std::int64_t i = lo; i < hi; ++i) {
-              if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i));
-              else bad = std::min(bad, static_cast<int>(i));
+            if (!batch) {
+              for (std::int64_t i = lo; i < hi; ++i) {
+                if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i));
+                else bad = std::min(bad, static_cast<int>(i));
+              }
             }
             const auto t4 = Clock::now();
             ns[0] += nanos(t0, t1), ns[1] += nanos(t1, t2), ns[2] += nanos(t2, t3), ns[3] += nanos(t3, t4);
@@ -235,6 +241,19 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
     tail = seconds(t0, Clock::now());
   }
   if (failure) std::rethrow_exception(failure);
+  if (batch) {  // serial: one call for every robot, then the commit's integration
+    const auto t0 = Clock::now();
+    decideBatch();
+    const auto t1 = Clock::now();
+    int bad = INT_MAX;
+    for (int k = 0; k < n(); ++k) {
+      if (finite(decisions[k].force)) integrateRobot(k);
+      else bad = std::min(bad, k);
+    }
+    first_bad = bad;
+    const auto t2 = Clock::now();
+    decide_ns += nanos(t0, t1), commit_ns += nanos(t1, t2);
+  }
   const int i = first_bad.load();
   if (i != INT_MAX) {
     const Decision& d = decisions[i];
@@ -256,6 +275,18 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
 
 void World::Impl::decideRobot(int i) {
   decisions[i] = controller->decide(perception(i, pos.data(), vel.data()), memories[i]);
+}
+
+void World::Impl::decideBatch() {
+  const int N = n();
+  batch_perceptions.resize(N);
+  batch_forces.assign(N, Vec2::Zero());
+  for (int i = 0; i < N; ++i) batch_perceptions[i] = perception(i, pos.data(), vel.data());
+  batch->decideAll(step, step * def.dt, {batch_perceptions.data(), batch_perceptions.size()}, batch_forces.data());
+  for (int i = 0; i < N; ++i) {
+    decisions[i] = Decision{};
+    decisions[i].force = batch_forces[i];
+  }
 }
 
 void World::Impl::integrateRobot(int i) {
@@ -316,7 +347,9 @@ const RobotDef& World::robot(int i) const { return impl_->robots.at(i); }
 const ObstacleDef& World::obstacle(int i) const { return impl_->obstacles.at(i); }
 const std::vector<ObstaclePiece>& World::obstaclePieces() const { return impl_->pieces; }
 const std::vector<RobotMemory>& World::memories() const { return impl_->memories; }
-std::vector<std::string> World::eventNames() const { return impl_->controller->eventNames(); }
+std::vector<std::string> World::eventNames() const {
+  return impl_->batch ? std::vector<std::string>{"batch"} : impl_->controller->eventNames();
+}
 
 std::vector<double> World::mirrorPositions() const { return impl_->bodies.positions(); }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmnav/control/batch_controller.hpp"
 #include "swarmnav/control/controller.hpp"
 #include "engine/shapes.hpp"
 #include "swarmnav/vec2.hpp"
@@ -82,6 +83,9 @@ class World {
   int addRobot(const RobotDef& def);
   /// Sets the controller every robot runs (shared, must be thread-safe). Default: target only.
   void setController(std::shared_ptr<const Controller> controller);
+  /// Sets a controller that decides for all robots at once, once per step (replaces the per-robot
+  /// one; nullptr goes back to it). Its event is always 0, named "batch", and it has no terms.
+  void setBatchController(std::shared_ptr<BatchController> controller);
   /// Checks that robots start apart from each other and from obstacles.
   /// @throws std::invalid_argument naming the first overlapping pair.
   void checkStart() const;

@@ -74,6 +74,9 @@ struct World::Impl {
   std::vector<ObstaclePiece> pieces;
   ObstacleWorld obstacle_world;
   std::shared_ptr<const Controller> controller = std::make_shared<TargetController>();
+  std::shared_ptr<BatchController> batch;  // when set: one decideAll per step instead of decideRobot
+  std::vector<Perception> batch_perceptions;
+  std::vector<Vec2> batch_forces;
   ThreadPool pool;
 
   RobotBodies bodies;  // the robots' Box2D mirror (kinematic bodies), when WorldDef::robot_bodies
@@ -129,6 +132,7 @@ struct World::Impl {
   void start();
   void senseRobot(int i, Scratch& s);
   void decideRobot(int i);
+  void decideBatch();  // the batch controller's call, then its forces as the decisions
   void integrateRobot(int i);
   void monitorRobot(int i, Scratch& s);
   void monitorBlock(std::int64_t block, Scratch& s);

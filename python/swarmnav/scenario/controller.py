@@ -8,7 +8,9 @@ from typing import Any
 from .errors import ScenarioError, show, type_word
 
 #: ``controller.kind`` picks the controller; every other controller key is a parameter.
-CONTROLLER_KINDS = ("paper", "potential_field", "target_only")
+CONTROLLER_KINDS = ("paper", "potential_field", "target_only", "python")
+#: The keys of ``controller:`` with ``kind: python`` (swarmnav.python_controller).
+PYTHON_CONTROLLER_KEYS = ("kind", "class", "options")
 
 
 def controller_parameters() -> dict | None:
@@ -35,6 +37,8 @@ def checked_controller(controller: dict, src: str) -> dict:
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         reason = f"must be one of {', '.join(CONTROLLER_KINDS)}; got {show(kind)}{hint}"
         raise ScenarioError(src, ("controller", "kind"), reason)
+    if kind == "python":
+        return _checked_python_controller(controller, src)
     params = controller_parameters()
     if params is None:
         return dict(controller)
@@ -54,6 +58,27 @@ def checked_controller(controller: dict, src: str) -> dict:
         # Floats stay floats even when written as ints, for to_dict() and the engine.
         out[key] = float(value) if params[key]["kind"] == "float" else value
     return out
+
+
+def _checked_python_controller(controller: dict, src: str) -> dict:
+    """``kind: python``: ``class: "module:Class"`` (or ``path/file.py:Class``), optional ``options``
+    (keyword arguments of the class). Importing it is the run's job (swarmnav.python_controller)."""
+    for key in controller:
+        if key not in PYTHON_CONTROLLER_KEYS:
+            raise ScenarioError(src, ("controller", key), f"a Python controller takes only {', '.join(PYTHON_CONTROLLER_KEYS)}"
+                                                          " (its own settings go in options:)")
+    spec = controller.get("class")
+    if spec is None:
+        raise ScenarioError(src, ("controller", "class"), 'is required with kind python: write "module:Class" '
+                                                          'or "path/to/file.py:Class"')
+    if not isinstance(spec, str) or spec.count(":") != 1 or not all(p.strip() for p in spec.split(":")):
+        raise ScenarioError(src, ("controller", "class"), f'write "module:Class" or "path/to/file.py:Class" '
+                                                          f"(got {show(spec)})")
+    options = controller.get("options", {})
+    if not isinstance(options, dict):
+        raise ScenarioError(src, ("controller", "options"), f"must be a mapping of keyword arguments "
+                                                            f"(got {type_word(options)})")
+    return dict(controller)
 
 
 def _controller_value_problem(param: dict, value: Any) -> str | None:

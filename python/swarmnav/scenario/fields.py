@@ -158,7 +158,24 @@ def _check_controller_value(value):
         if looks_numeric(value):
             raise not_a_number(value)
         return value
+    if isinstance(value, dict):  # controller.options of a Python controller
+        return {k: _check_plain(v) for k, v in value.items()}
     raise fail(f"expected a number, true/false or a name, got {type_word(value)}")
+
+
+def _check_plain(value):
+    """A value inside controller.options: numbers, text, true/false, lists and mappings of them."""
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, (int, float)):
+        if not math.isfinite(value):
+            raise fail(f"must be a finite number (got {show(value)})")
+        return value
+    if isinstance(value, list):
+        return [_check_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _check_plain(v) for k, v in value.items()}
+    raise fail(f"expected numbers, text, true/false, lists or mappings, got {type_word(value)}")
 
 
 ControllerValue = Annotated[Any, BeforeValidator(_check_controller_value)]
