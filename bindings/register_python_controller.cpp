@@ -76,6 +76,12 @@ class PythonController final : public BatchController {
 
   std::shared_ptr<PerceptionBatch> batch() const { return batch_; }
 
+  /// Packs the records into the batch without calling decide (the GIL is held by the caller).
+  std::shared_ptr<PerceptionBatch> observe(std::int64_t step, double time, Span<Perception> ps) {
+    pack(step, time, ps);
+    return batch_;
+  }
+
  private:
   void allocate(py::ssize_t N, py::ssize_t K, py::ssize_t R) {
     PerceptionBatch& b = *batch_;
@@ -200,4 +206,17 @@ void register_python_controller(py::module_& m) {
       "set_python_controller",
       [](World& w, std::shared_ptr<PythonController> c) { w.setBatchController(std::move(c)); },
       py::arg("controller"), "Lets a Python controller decide for every robot, once per step.");
+  world.def(
+      "sense_batch",
+      [](World& w, std::shared_ptr<PythonController> c) {
+        const std::vector<Perception>* ps = nullptr;
+        {
+          py::gil_scoped_release release;
+          ps = &w.senseAll();
+        }
+        return c->observe(w.stepCount(), w.time(), {ps->data(), ps->size()});
+      },
+      py::arg("controller"),
+      "Senses every robot at the current state into the controller's batch (the next step reuses it) and "
+      "returns the batch, without calling decide: observations between steps.");
 }

@@ -188,6 +188,8 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
   std::atomic<int> first_bad{INT_MAX};
   const std::int64_t nblocks = static_cast<std::int64_t>(blocks.size());
   sensed = false;  // the back buffer is being overwritten: until commit, perceptionOf re-senses
+  const bool reuse = fresh;  // senseAll sensed this very state: sensing again would give the same
+  fresh = false;
   if (monitor_first) {
     for (auto& blk : blocks) blk.monitored = false;
     monitor_bound_rr = outcome.min_clearance_robot_robot;
@@ -206,7 +208,9 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
             const auto t0 = Clock::now();
             if (monitor_first) monitorBlock(blk, s);
             const auto t1 = Clock::now();
-            for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
+            if (!reuse) {
+              for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
+            }
             const auto t2 = Clock::now();
             if (!batch) {  // a batch controller decides after the loop, for everyone at once
               for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
@@ -352,6 +356,25 @@ std::vector<std::string> World::eventNames() const {
 }
 
 std::vector<double> World::mirrorPositions() const { return impl_->bodies.positions(); }
+
+const std::vector<Perception>& World::senseAll() {
+  Impl& m = *impl_;
+  if (!m.started) m.start();
+  if (!m.fresh) {
+    m.sensed = false;  // the buffers now hold the current state's perception, not the last step's
+    m.pool.parallelFor(
+        static_cast<std::int64_t>(m.n()),
+        [&](std::int64_t b, std::int64_t e) {
+          Impl::Scratch& s = Impl::threadScratch();
+          for (std::int64_t i = b; i < e; ++i) m.senseRobot(static_cast<int>(i), s);
+        },
+        kBlock);
+    m.fresh = true;
+  }
+  m.batch_perceptions.resize(m.n());
+  for (int i = 0; i < m.n(); ++i) m.batch_perceptions[i] = m.perception(i, m.pos.data(), m.vel.data());
+  return m.batch_perceptions;
+}
 
 Perception World::perceptionOf(int i) {
   Impl& m = *impl_;

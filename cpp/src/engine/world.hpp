@@ -127,6 +127,10 @@ class World {
   /// The perception record robot i received in the last step (built on demand for step 0).
   /// Its spans stay valid until the next step.
   Perception perceptionOf(int i);
+  /// Senses every robot at the current state, as the next step will (in parallel), and returns the
+  /// records in robot order; the next step reuses them instead of sensing again. Valid until the
+  /// next step. For observers that need every robot's perception between steps (learning envs).
+  const std::vector<Perception>& senseAll();
   /// Neighbour pairs (i < j) that see each other at the given positions (N×2 row-major).
   std::vector<std::pair<int, int>> sightPairs(const double* positions) const;
   /// Mean neighbours and ray hits per robot over the last step.

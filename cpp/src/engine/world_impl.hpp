@@ -92,6 +92,7 @@ struct World::Impl {
   NeighbourGrid grid;
   double cell = 1.0;
   bool sensed = false;  // the sense buffers hold what the last step sensed (else: on demand)
+  bool fresh = false;   // senseAll filled the sense buffers from the current state: the step reuses them
 
   // Monitoring. The monitor of a step runs fused into the next step's loop (it reads the same
   // snapshot that step senses), or on its own when step() returns.
