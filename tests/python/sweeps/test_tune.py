@@ -18,7 +18,7 @@ from swarmnav import traps  # noqa: E402
 from swarmnav.tuning import TuneError, parse_tune_spec, run_cost, trial_value, tune  # noqa: E402
 from swarmnav.tuning.study import variant_name  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 
 
 def small_doc(**extra) -> dict:
