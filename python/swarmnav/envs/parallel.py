@@ -54,11 +54,13 @@ class SwarmParallelEnv(ParallelEnv):
         return self._action_spaces[agent]
 
     def reset(self, seed: Optional[int] = None, options: Optional[dict] = None):
-        """A new episode; ``seed`` sets the scenario's world.seed (the start jitter), else the
-        next seed of the environment's own sequence (which starts from the scenario's seed)."""
+        """A new episode; ``seed`` sets the scenario's world.seed (the start jitter). Without one:
+        the scenario's own seed the first time, then the next of the environment's sequence."""
         if seed is not None:
             self._rng = np.random.default_rng(seed)
             world_seed = int(seed)
+        elif self.sim.world is None:  # the first episode: the scenario as written
+            world_seed = int(self.sim.scenario.world.seed)
         else:
             world_seed = int(self._rng.integers(0, 2**31 - 1))
         obs = self.sim.reset(world_seed)

@@ -9,7 +9,7 @@ class Renderer:
     """One matplotlib figure per environment, redrawn for each frame."""
 
     def __init__(self, scenario, limits, size=(480, 480)):
-        from ..plot import _pyplot, _style_axes, draw_obstacles, draw_targets, robot_colours
+        from ..pictures.plot import _pyplot, _style_axes, draw_obstacles, draw_targets, robot_colours
 
         plt = _pyplot()
         dpi = 80
@@ -23,7 +23,7 @@ class Renderer:
         self.robots = None
 
     def frame(self, positions: np.ndarray) -> np.ndarray:
-        from ..plot import draw_robots
+        from ..pictures.plot import draw_robots
 
         if self.robots is not None:
             self.robots.remove()
@@ -32,14 +32,14 @@ class Renderer:
         return np.asarray(self.fig.canvas.buffer_rgba())[..., :3].copy()
 
     def close(self) -> None:
-        from ..plot import _pyplot
+        from ..pictures.plot import _pyplot
 
         _pyplot().close(self.fig)
 
 
 def scene_box(scenario, pad: float = 3.0) -> tuple:
     """x and y limits holding the starts, the goals and the obstacles."""
-    from ..plot import obstacle_patches
+    from ..pictures.plot import obstacle_patches
 
     pts = [scenario.robot_table().position, np.array([g.target for g in scenario.groups])]
     for kind, shape in obstacle_patches(scenario):

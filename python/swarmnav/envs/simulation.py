@@ -88,7 +88,7 @@ class Simulation:
 
     def reset(self, seed: int) -> np.ndarray:
         """A fresh world with ``world.seed = seed`` (the start jitter); the first observations."""
-        from ..runner import build_world
+        from ..world import build_world
 
         scenario = self.scenario
         if seed != scenario.world.seed:

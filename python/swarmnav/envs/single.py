@@ -45,9 +45,14 @@ class SwarmGymEnv(gymnasium.Env if gymnasium is not None else object):
         self._renderer = None
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        """``seed`` sets world.seed (the start jitter); without one, the next of the env's sequence."""
+        """``seed`` sets world.seed (the start jitter). Without one: the scenario's own seed the
+        first time, then the next of the environment's sequence."""
+        if seed is None and self.sim.world is None:  # the first episode: the scenario as written
+            seed = int(self.sim.scenario.world.seed)
+        elif seed is None:
+            seed = int(self.np_random.integers(0, 2**31 - 1))
         super().reset(seed=seed)
-        world_seed = int(seed) if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
+        world_seed = int(seed)
         obs = self.sim.reset(world_seed)
         return obs, {"arrived": 0}
 
