@@ -4,7 +4,7 @@
 ``group_term`` eq. 3 with φ of eq. 4 under the project's default signed reading (SPEC 4.2):
 Σ_j [ sign(n)·φ(n)·n̂_ij + c1·(p_j − p_i) ], n = ‖q_j − q_i‖ − d_formation, summed over each
 robot's own neighbour rows. Both match the engine's C++ terms to 1e-12 on recorded perceptions
-(tests/python/test_python_controller.py).
+(tests/python/control/test_python_controller.py).
 
 ``TargetGroup`` weighs them as u = α·u_target + β·u_group − δ·p with the weights of the paper
 controller's free-path event and no obstacle term (use it where there are no obstacles). Without
@@ -36,20 +36,23 @@ def target_term(batch, u_max: float = 10.0) -> np.ndarray:
 
 def group_term(batch, d_formation: float = 4.0, c1: float = 0.3, a: float = 3.0, b: float = 45.0,
                c: float = 1.807) -> np.ndarray:
-    """Σ_j [ sign(n)·φ(n)·n̂_ij + c1·(p_j − p_i) ] over each robot's neighbours   (eq. 3, signed φ)"""
-    dist = batch.neighbour_distance                      # N × K, zero in the padding
-    k = np.arange(dist.shape[1])
-    real = (k[None, :] < batch.neighbour_count[:, None]) & (dist > 0)
-    safe = np.where(real, dist, 1.0)
-    towards = batch.neighbour_offset / safe[..., None]   # n̂_ij
+    """Σ_j [ sign(n)·φ(n)·n̂_ij + c1·(p_j − p_i) ] over each robot's neighbours   (eq. 3, signed φ)
+
+    The padding rows past each robot's neighbour count have distance 0; like the engine, a
+    neighbour at distance 0 adds nothing (the engine never reports one: robots at the same
+    point do not see each other), so the padding needs no mask.
+    """
+    dist = batch.neighbour_distance                      # N × K
     n = dist - d_formation
-    magnitude = np.where(n > 0, phi(n, a, b, c), np.where(n < 0, -phi(n, a, b, c), 0.0))
-    per_neighbour = magnitude[..., None] * towards + c1 * batch.neighbour_velocity
-    # Neighbour by neighbour in the engine's order, as the C++ loop adds them up.
-    total = np.zeros((dist.shape[0], 2))
-    for j in range(dist.shape[1]):
-        total = total + np.where(real[:, j, None], per_neighbour[:, j], 0.0)
-    return total
+    ph = phi(n, a, b, c)                                 # φ(0) = 0: the sign of n = 0 does not matter
+    seen = dist > 0
+    # sign(n)·φ(n)/‖q_j − q_i‖: the magnitude with n̂_ij's division folded in, 0 in the padding
+    scale = np.divide(np.where(n > 0, ph, -ph), dist, out=np.zeros_like(dist), where=seen)
+    # Sums over each robot's own neighbour axis as batched (1 × K)·(K × 2) products (numpy's
+    # sum over a middle axis is several times slower).
+    ones = seen.astype(np.float64)
+    return (np.matmul(scale[:, None, :], batch.neighbour_offset)[:, 0]
+            + c1 * np.matmul(ones[:, None, :], batch.neighbour_velocity)[:, 0])
 
 
 class TargetGroup:

@@ -171,8 +171,8 @@ class BatchCaller:
         out = np.ascontiguousarray(out, dtype=np.float64)
         if self.output == "velocity":
             out = (out - batch.velocity) / batch.dt
-        bad = ~np.isfinite(out).all(axis=1)
-        if bad.any():
+        if not np.isfinite(out).all():  # the per-row search only when something is wrong
+            bad = ~np.isfinite(out).all(axis=1)
             i = int(np.flatnonzero(bad)[0])
             raise ControllerError(f"robot {i} at step {step}: {self.name}.decide returned a non-finite "
                                   f"{'velocity' if self.output == 'velocity' else 'force'} "

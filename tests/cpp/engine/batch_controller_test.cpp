@@ -99,3 +99,24 @@ TEST(BatchController, AThrowLeavesTheStepUncommitted) {
   EXPECT_EQ(w.step(1), 1);
   EXPECT_EQ(w.stepCount(), 4);
 }
+
+TEST(BatchController, SenseAllBetweenStepsChangesNothing) {
+  // An observer that senses every robot between steps (a learning environment) must not change
+  // the run: the step reuses what senseAll sensed, which is what it would have sensed itself.
+  World plain, observed;
+  addRobots(plain);
+  addRobots(observed);
+  plain.setController(std::make_shared<TargetController>(10.0, 0.5));
+  observed.setController(std::make_shared<TargetController>(10.0, 0.5));
+  plain.step(150);
+  for (int k = 0; k < 150; ++k) {
+    const auto& ps = observed.senseAll();
+    ASSERT_EQ(ps.size(), 5u);
+    EXPECT_EQ(ps[2].position.x(), observed.positions()[4]);  // robot 2's record, at the current state
+    observed.step(1);
+  }
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(plain.positions()[k], observed.positions()[k]);
+    EXPECT_EQ(plain.velocities()[k], observed.velocities()[k]);
+  }
+}

@@ -20,7 +20,7 @@ from swarmnav import _core
 from swarmnav.python_controller import ControllerError, load_class
 from swarmnav.scenario import ScenarioError
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 EXAMPLES = REPO / "examples"
 sys.path.insert(0, str(EXAMPLES))
 from paper_terms import TargetGroup, group_term, target_term  # noqa: E402
