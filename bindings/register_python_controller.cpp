@@ -8,9 +8,11 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
+#include "engine/shared_world.hpp"
 #include "engine/world.hpp"
 #include "swarmnav/control/batch_controller.hpp"
 
@@ -200,15 +202,30 @@ void register_python_controller(py::module_& m) {
            py::arg("name") = "python controller")
       .def_property_readonly("batch", &PythonController::batch, "The batch of the last call.");
 
-  // World.set_python_controller lives here, with the type it takes (World is registered first).
-  auto world = py::reinterpret_borrow<py::class_<World>>(m.attr("World"));
+  // World.set_python_controller and World.sense_batch live here, with the type they take (World
+  // is registered first). Both take the world's lock as every World method does, waiting for it
+  // without the GIL; sensing runs without the GIL too (a stepping thread holds the lock without it).
+  auto world = py::reinterpret_borrow<py::class_<SharedWorld>>(m.attr("World"));
   world.def(
       "set_python_controller",
-      [](World& w, std::shared_ptr<PythonController> c) { w.setBatchController(std::move(c)); },
+      [](SharedWorld& sw, std::shared_ptr<PythonController> c) {
+        std::unique_lock<std::recursive_mutex> lock(sw.mutex(), std::try_to_lock);
+        if (!lock.owns_lock()) {
+          py::gil_scoped_release release;
+          lock.lock();
+        }
+        sw.unlocked().setBatchController(std::move(c));
+      },
       py::arg("controller"), "Lets a Python controller decide for every robot, once per step.");
   world.def(
       "sense_batch",
-      [](World& w, std::shared_ptr<PythonController> c) {
+      [](SharedWorld& sw, std::shared_ptr<PythonController> c) {
+        std::unique_lock<std::recursive_mutex> lock(sw.mutex(), std::try_to_lock);
+        if (!lock.owns_lock()) {
+          py::gil_scoped_release release;
+          lock.lock();
+        }
+        World& w = sw.unlocked();
         const std::vector<Perception>* ps = nullptr;
         {
           py::gil_scoped_release release;
