@@ -82,6 +82,8 @@ def load_class(spec: str, base: Optional[os.PathLike] = None):
         module = sys.modules.get(module_name)
         if module is None:
             loader_spec = importlib.util.spec_from_file_location(module_name, path)
+            if loader_spec is None or loader_spec.loader is None:
+                raise ValueError(f"{where} cannot be loaded as a Python module")
             module = importlib.util.module_from_spec(loader_spec)
             sys.modules[module_name] = module
             # As when the file runs as a script: its own folder is importable while it loads.

@@ -12,8 +12,10 @@ saturates, default 100), ``u_max`` (the force bound, default 10 m/s²), ``reward
 default 1). docs/envs.md has the observation, the reward and the episode rules.
 
 >>> from swarmnav import envs
->>> env = envs.parallel_env("scenarios/open-field.yaml")              # doctest: +SKIP
->>> obs, infos = env.reset(seed=0)                                      # doctest: +SKIP
+>>> env = envs.parallel_env("scenarios/open-field.yaml")
+>>> obs, infos = env.reset(seed=0)
+>>> len(env.agents), obs["robot_0"].shape
+(9, (60,))
 """
 from __future__ import annotations
 

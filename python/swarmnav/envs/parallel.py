@@ -7,10 +7,7 @@ import numpy as np
 
 from .simulation import Rewards, Simulation
 
-try:
-    from pettingzoo import ParallelEnv
-except ImportError:  # pragma: no cover - the [rl] extra is missing
-    ParallelEnv = object
+from pettingzoo import ParallelEnv
 
 
 class SwarmParallelEnv(ParallelEnv):
@@ -36,7 +33,7 @@ class SwarmParallelEnv(ParallelEnv):
                               rewards=rewards, threads=threads)
         self.render_mode = render_mode
         self.possible_agents = [f"robot_{i}" for i in range(self.sim.n)]
-        self.agents = []
+        self.agents: list[str] = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         low, high = self.sim.layout.bounds()
         lo, hi = self.sim.action_bounds()
@@ -65,7 +62,8 @@ class SwarmParallelEnv(ParallelEnv):
             world_seed = int(self._rng.integers(0, 2**31 - 1))
         obs = self.sim.reset(world_seed)
         self.agents = list(self.possible_agents)
-        return {a: obs[i] for i, a in enumerate(self.agents)}, {a: {} for a in self.agents}
+        infos: dict[str, dict] = {a: {} for a in self.agents}
+        return {a: obs[i] for i, a in enumerate(self.agents)}, infos
 
     def step(self, actions: dict):
         if not self.agents:
@@ -82,7 +80,7 @@ class SwarmParallelEnv(ParallelEnv):
         rewards = {a: float(reward[self._index[a]]) for a in running}
         terminations = {a: bool(arrived[self._index[a]]) for a in running}
         truncations = {a: bool(truncated and not arrived[self._index[a]]) for a in running}
-        infos = {a: {} for a in running}
+        infos: dict[str, dict] = {a: {} for a in running}
         self.agents = [a for a in running if not (terminations[a] or truncations[a])]
         return observations, rewards, terminations, truncations, infos
 

@@ -80,7 +80,7 @@ class Simulation:
                                         vision=float(table.vision_radius.max()),
                                         max_speed=float(table.max_speed.max()))
         self.steps = int(np.floor(self.scenario.world.duration / self.scenario.world.dt + 1e-9))
-        self.world = None
+        self.world: Any = None  # a swarmnav._core.World once reset
 
     def action_bounds(self) -> tuple:
         limit = self.u_max if self.action == "force" else float(self.max_speed.max())

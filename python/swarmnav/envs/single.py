@@ -14,16 +14,13 @@ import numpy as np
 
 from .simulation import Rewards, Simulation
 
-try:
-    import gymnasium
-    from gymnasium import spaces
-except ImportError:  # pragma: no cover - the [rl] extra is missing
-    gymnasium = None
+import gymnasium
+from gymnasium import spaces
 
 ENV_ID = "swarmnav/Navigation-v0"
 
 
-class SwarmGymEnv(gymnasium.Env if gymnasium is not None else object):
+class SwarmGymEnv(gymnasium.Env):
     """All robots of a scenario under one policy (see the module docstring)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -83,5 +80,5 @@ class SwarmGymEnv(gymnasium.Env if gymnasium is not None else object):
 
 def register() -> None:
     """Registers ``swarmnav/Navigation-v0`` with Gymnasium (done when swarmnav.envs is imported)."""
-    if gymnasium is not None and ENV_ID not in gymnasium.registry:
+    if ENV_ID not in gymnasium.registry:
         gymnasium.register(id=ENV_ID, entry_point="swarmnav.envs.single:SwarmGymEnv", disable_env_checker=False)

@@ -1,9 +1,12 @@
 """The tuning report: which parameters moved, the training cost, the held-out set before and after."""
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 from ..sweeps import SweepSpec, wilson_interval
+
+if TYPE_CHECKING:
+    from .spec import TuneSpec
 
 
 def _plan_size(spec: SweepSpec) -> list:

@@ -159,8 +159,11 @@ def _run_set(value: Any, source: str, base: Path, key: str) -> SweepSpec:
     overrides = override_map(value.get("overrides"), source, where + ("overrides",))
     if any(k.startswith("controller.") for k in overrides):
         raise TuneError(source, where + ("overrides",), "controller values belong in parameters:, not here")
-    return SweepSpec(source=source, name=key, description="", scenarios=tuple(entries), seeds=seeds,
-                     overrides=overrides, grid={}, variants={DEFAULT_VARIANT: {}})
+    # The entries are read and checked here already: build the sweep spec without validating again.
+    spec = SweepSpec.model_construct(name=key, description="", exclude=(), scenarios=tuple(entries), seeds=seeds,
+                                     overrides=overrides, grid={}, variants={DEFAULT_VARIANT: {}})
+    spec._source = source
+    return spec
 
 
 def _positive_int(doc: dict, key: str, default: int, source: str) -> int:

@@ -51,8 +51,8 @@ def evaluate(spec: SweepSpec, variants: dict, out: Path, *, workers=None, client
              progress=False) -> dict:
     """Runs every variant ({name: {param: value}}) on a run set into ``out`` (resumable journal);
     returns {name: rows}, each row with its scenario's ``duration`` added."""
-    sweep_spec = dataclasses.replace(spec, variants={name: {f"controller.{k}": v for k, v in values.items()}
-                                                     for name, values in variants.items()})
+    sweep_spec = spec.model_copy(update={"variants": {name: {f"controller.{k}": v for k, v in values.items()}
+                                                          for name, values in variants.items()}})
     outcome = run_sweep(sweep_spec, out, workers=workers, client=client, resume=True, progress=progress)
     durations = _durations(spec)
     rows: dict = {name: [] for name in variants}
@@ -164,9 +164,13 @@ def tune(spec: Any, out: str | os.PathLike, *, resume: bool = False, trials: Opt
     ``trials``: the total number of trials (default: the spec's). Raises SweepInterrupted on
     Ctrl-C (the finished trials and runs are kept; ``resume=True`` continues).
 
-    >>> from swarmnav.tune import tune
-    >>> t = tune("studies/tune-traps.yaml", "runs/tune", trials=4)   # doctest: +SKIP
-    >>> t.best                                                       # doctest: +SKIP
+    >>> from swarmnav.tuning import tune
+    >>> spec = {"parameters": {"alpha_trapped": [0.05, 0.6]},
+    ...         "train": {"traps": {"families": ["v"], "layouts": [0]}},
+    ...         "held_out": {"traps": {"families": ["v"], "layouts": [1]}}}
+    >>> t = tune(spec, "runs/tune-example", trials=1, workers=0)   # trial 0: the defaults
+    >>> t.best, t.held_out["before"][0]["scenario"]
+    ({'alpha_trapped': 0.15}, 'trap-v-1')
     """
     import time
 

@@ -61,7 +61,7 @@ def test_module_functions_and_classes_match():
         assert params == _engine_params(getattr(_core, name)), f"_core.pyi: the parameters of {name}"
 
 
-@pytest.mark.parametrize("cls", ["World", "Controller"])
+@pytest.mark.parametrize("cls", ["World", "Controller", "PythonController", "PerceptionBatch"])
 def test_class_members_match(cls):
     stub = next(c for c in _stub_tree().body if isinstance(c, ast.ClassDef) and c.name == cls)
     members = _stub_members(stub)

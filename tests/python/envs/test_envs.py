@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-gymnasium = pytest.importorskip("gymnasium", reason="the environments need the [rl] extra")
-pytest.importorskip("pettingzoo", reason="the environments need the [rl] extra")
+import gymnasium  # make test installs both (.ci/rl-deps.sh): missing, the tests fail
+import pettingzoo  # noqa: F401
 
 import swarmnav  # noqa: E402
 from swarmnav import envs  # noqa: E402

@@ -10,8 +10,7 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("pandas", reason="tuning runs on the sweep machinery (pip install '.[tune]')")
-optuna = pytest.importorskip("optuna", reason="tuning needs optuna (pip install '.[tune]')")
+import optuna  # make test installs it (.ci/tune-deps.sh): missing, the tests fail
 
 import swarmnav  # noqa: E402
 from swarmnav import traps  # noqa: E402
