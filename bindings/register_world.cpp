@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -110,12 +111,43 @@ std::int64_t stepWithSignals(SharedWorld& sw, std::int64_t n) {
   return done;
 }
 
+/// Sets one robot-model value by its scenario key (`sensing.ray_noise`, `actuation.lag`, `kinematics`
+/// as 0 holonomic / 1 unicycle, `identity`, ...). Returns false for an unknown key.
+bool setModelValue(RobotDef& r, const std::string& key, double v) {
+  SensingDef& s = r.sensing;
+  ActuationDef& a = r.actuation;
+  KinematicsDef& k = r.kinematics;
+  if (key == "sensing.ray_noise") s.ray_noise = v;
+  else if (key == "sensing.ray_noise_relative") s.ray_noise_relative = v;
+  else if (key == "sensing.ray_dropout") s.ray_dropout = v;
+  else if (key == "sensing.ray_spurious") s.ray_spurious = v;
+  else if (key == "sensing.neighbour_position_noise") s.neighbour_position_noise = v;
+  else if (key == "sensing.neighbour_velocity_noise") s.neighbour_velocity_noise = v;
+  else if (key == "sensing.neighbour_miss") s.neighbour_miss = v;
+  else if (key == "sensing.latency_steps") s.latency_steps = static_cast<int>(std::clamp(v, -1.0, 1e9));
+  else if (key == "sensing.field_of_view") s.field_of_view = v;
+  else if (key == "sensing.self_position_noise") s.self_position_noise = v;
+  else if (key == "sensing.self_velocity_noise") s.self_velocity_noise = v;
+  else if (key == "sensing.odometry_drift") s.odometry_drift = v;
+  else if (key == "sensing.rays_hit_robots") s.rays_hit_robots = v != 0;
+  else if (key == "actuation.velocity_noise") a.velocity_noise = v;
+  else if (key == "actuation.max_acceleration") a.max_acceleration = v;
+  else if (key == "actuation.lag") a.lag = v;
+  else if (key == "kinematics") k.kind = v == 1 ? Kinematics::Unicycle : (v == 0 ? Kinematics::Holonomic : static_cast<Kinematics>(-1));
+  else if (key == "max_angular_speed") k.max_angular_speed = v;
+  else if (key == "wheel_base") k.wheel_base = v;
+  else if (key == "lookahead") k.lookahead = v;
+  else if (key == "identity") r.identity = static_cast<std::int64_t>(v);
+  else return false;
+  return true;
+}
+
 }  // namespace
 
 void register_world(py::module_& m) {
   py::class_<SharedWorld>(m, "World", "The simulated world (robots, obstacles, the synchronous step).")
       .def(py::init([](double dt, int threads, int record_every, bool record_velocities, bool introspection,
-                       bool line_of_sight, bool robot_bodies) {
+                       bool line_of_sight, bool robot_bodies, std::uint64_t seed) {
              WorldDef d;
              d.dt = dt;
              d.threads = threads;
@@ -124,11 +156,12 @@ void register_world(py::module_& m) {
              d.introspection = introspection;
              d.line_of_sight = line_of_sight;
              d.robot_bodies = robot_bodies;
+             d.seed = seed;
              return std::make_unique<SharedWorld>(d);
            }),
            py::arg("dt") = 0.03, py::arg("threads") = 0, py::arg("record_every") = 1,
            py::arg("record_velocities") = true, py::arg("introspection") = false, py::arg("line_of_sight") = true,
-           py::arg("robot_bodies") = true)
+           py::arg("robot_bodies") = true, py::arg("seed") = 0)
       .def("add_circle",
            guard([](World& w, const Vec2& c, double r, const std::string& name) {
              return w.addObstacle(ObstacleDef::circle(c, r, name));
@@ -154,7 +187,7 @@ void register_world(py::module_& m) {
            guard([](World& w, const Points& position, const Eigen::Ref<const Eigen::VectorXd>& radius,
               const Eigen::Ref<const Eigen::VectorXd>& max_speed, const Eigen::Ref<const Eigen::VectorXd>& vision,
               const Eigen::Ref<const Eigen::VectorXi>& rays, const Eigen::Ref<const Eigen::VectorXi>& group,
-              const Points& target, const Eigen::Ref<const Eigen::VectorXd>& goal_radius) {
+              const Points& target, const Eigen::Ref<const Eigen::VectorXd>& goal_radius, const py::dict& models) {
              const py::ssize_t n = position.rows();
              checkLength("radius", radius.size(), n);
              checkLength("max_speed", max_speed.size(), n);
@@ -163,6 +196,16 @@ void register_world(py::module_& m) {
              checkLength("group", group.size(), n);
              checkLength("target", target.rows(), n);
              checkLength("goal_radius", goal_radius.size(), n);
+             // Robot models: scenario key -> one value per robot.
+             std::vector<std::pair<std::string, Eigen::VectorXd>> columns;
+             for (auto item : models) {
+               const std::string key = py::str(item.first);
+               Eigen::VectorXd values = item.second.cast<Eigen::VectorXd>();
+               checkLength(key.c_str(), values.size(), n);
+               RobotDef probe;
+               if (!setModelValue(probe, key, 0.0)) throw std::invalid_argument("models: unknown key '" + key + "'");
+               columns.emplace_back(key, std::move(values));
+             }
              for (py::ssize_t i = 0; i < n; ++i) {
                RobotDef r;
                r.position = Vec2(position(i, 0), position(i, 1));
@@ -173,12 +216,15 @@ void register_world(py::module_& m) {
                r.group = group[i];
                r.target = Vec2(target(i, 0), target(i, 1));
                r.goal_radius = goal_radius[i];
+               for (const auto& [key, values] : columns) setModelValue(r, key, values[i]);
                w.addRobot(r);
              }
              return w.robotCount();
            }),
            py::arg("position"), py::arg("radius"), py::arg("max_speed"), py::arg("vision_radius"), py::arg("rays"),
-           py::arg("group"), py::arg("target"), py::arg("goal_radius"), "Adds N robots from arrays; returns the count.")
+           py::arg("group"), py::arg("target"), py::arg("goal_radius"), py::arg("models") = py::dict(),
+           "Adds N robots from arrays; returns the count. models: robot-model key (sensing.ray_noise, "
+           "actuation.lag, kinematics 0/1, max_angular_speed, identity, ...) -> N values.")
       .def("add_robot",
            guard([](World& w, const Vec2& position, const Vec2& target, double radius, double max_speed, double vision,
               int rays, int group, double goal_radius, const Vec2& velocity) {
@@ -262,6 +308,14 @@ void register_world(py::module_& m) {
         return copyArray(v, {v.empty() ? 0 : w.frameCount(), w.robotCount(), 2});
       }))
       .def("frame_times", guard([](const World& w) { return copyArray(w.frameTimes(), {w.frameCount()}); }))
+      .def("frame_headings", guard([](const World& w) {
+        const auto& h = w.frameHeadings();
+        return copyArray(h, {h.empty() ? 0 : w.frameCount(), w.robotCount()});
+      }), "Recorded headings, frames × N, rad (recorded when some robot is a unicycle, else 0 frames).")
+      .def_property_readonly("headings", guard([](const World& w) {
+        const auto h = w.headings();
+        return copyArray(h, {static_cast<py::ssize_t>(h.size())});
+      }), "Headings now, rad (N; empty before the first step).")
       .def("frame_introspection", guard([](const World& w) {
         py::dict d;
         const py::ssize_t f = w.frameEvents().empty() ? 0 : w.frameCount();

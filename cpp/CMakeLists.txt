@@ -57,6 +57,7 @@ add_library(swarmnav_engine STATIC
   src/engine/recorder.cpp
   src/engine/sensor_model.cpp
   src/engine/actuation.cpp
+  src/engine/robot_models.cpp
 )
 target_include_directories(swarmnav_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_link_libraries(swarmnav_engine PUBLIC swarmnav_spatial swarmnav_control Threads::Threads)

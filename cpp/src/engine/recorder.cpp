@@ -14,6 +14,8 @@ void World::Impl::record() {
     if (def.record_velocities) frame_vel.insert(frame_vel.end(), vel.begin(), vel.end());
   }
   frame_time.push_back(step * def.dt);
+  if (record_headings)
+    for (const Motion& m : motion) frame_heading.push_back(m.heading);
   if (step == 0) recordIntrospection();  // frame 0 has no decision behind it
   ++frames;
 }
@@ -37,6 +39,7 @@ void World::Impl::recordIntrospection() {
 
 std::int64_t World::frameCount() const { return impl_->frames; }
 const std::vector<double>& World::framePositions() const { return impl_->frame_pos; }
+const std::vector<double>& World::frameHeadings() const { return impl_->frame_heading; }
 const std::vector<double>& World::frameVelocities() const { return impl_->frame_vel; }
 const std::vector<float>& World::framePositionsF32() const { return impl_->frame_pos32; }
 const std::vector<float>& World::frameVelocitiesF32() const { return impl_->frame_vel32; }
@@ -56,13 +59,17 @@ std::uint64_t World::recordingBytes(std::int64_t steps) const {
   const std::uint64_t real = m.def.record_float32 ? 4 : 8;
   std::uint64_t per_robot = 2 * real + (m.def.record_velocities ? 2 * real : 0);
   if (m.def.introspection) per_robot += 1 + 16 + 32 + 8;
+  bool headings = m.record_headings;
+  if (!m.started)
+    for (const auto& r : m.robots) headings = headings || r.kinematics.kind == Kinematics::Unicycle;
+  if (headings) per_robot += 8;
   return frames * (per_robot * static_cast<std::uint64_t>(m.n()) + 8);
 }
 
 std::uint64_t World::recordedBytes() const {
   const Impl& m = *impl_;
   return m.frame_pos.size() * 8 + m.frame_vel.size() * 8 + m.frame_pos32.size() * 4 + m.frame_vel32.size() * 4 +
-         m.frame_time.size() * 8 + m.frame_event.size() + 4 * (m.frame_weights.size() + m.frame_terms.size() +
+         m.frame_time.size() * 8 + m.frame_heading.size() * 8 + m.frame_event.size() + 4 * (m.frame_weights.size() + m.frame_terms.size() +
                                                               m.frame_forces.size());
 }
 

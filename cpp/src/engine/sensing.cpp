@@ -1,7 +1,8 @@
 // Sense: each robot's perception record, from the snapshot of the step's start. Neighbours come
 // from the neighbour grid (within vision, thinned by line of sight, in canonical order); obstacle
-// readings from the ring of range rays cast against the obstacle index. perception() assembles
-// the record the controller receives.
+// readings from the ring of range rays cast against the obstacle index (and the robots' bodies,
+// with sensing.rays_hit_robots). applySensorModel() is the sensor-model seam: the one place where
+// the record is made to differ from the truth. perception() assembles what the controller receives.
 #include <algorithm>
 #include <cmath>
 
@@ -10,6 +11,11 @@
 namespace swarmnav {
 
 void World::Impl::senseRobot(int i, Scratch& s) {
+  senseTruth(i, s);
+  if (models_on[i]) applySensorModel(i, s);
+}
+
+void World::Impl::senseTruth(int i, Scratch& s) {
   const RobotDef& r = robots[i];
   const Vec2 qi = q(i), pi = p(i);
   const double vision = r.vision_radius;
@@ -23,9 +29,11 @@ void World::Impl::senseRobot(int i, Scratch& s) {
   std::size_t kept = 0;
   const double vision2 = vision * vision;
   grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
-    if (kept == tmp.size()) tmp.resize(2 * tmp.size() + 16), where.resize(tmp.size());
+    if (kept == tmp.size())
+      tmp.resize(2 * tmp.size() + 16), where.resize(tmp.size()), s.candidate_index.resize(tmp.size());
     const Vec2 qj(o.x, o.y);
     where[kept] = qj;
+    s.candidate_index[kept] = o.index;
     const Vec2 d = qj - qi;
     const double dist2 = d.squaredNorm();
     NeighbourReading& c = tmp[kept];
@@ -37,24 +45,90 @@ void World::Impl::senseRobot(int i, Scratch& s) {
   auto& nb = neighbours[i];
   nb.clear();
   const bool los = def.line_of_sight && !near.empty();
+  const bool indexed = models_on[i];  // the sensor model needs to know who each neighbour is
+  auto& index = neighbour_index[i];
+  index.clear();
   for (std::size_t k = 0; k < kept; ++k) {
     NeighbourReading c = tmp[k];
     c.distance = std::sqrt(c.distance);
     if (los && obstacle_world.blocked(near, where[k], c.distance)) continue;
     nb.push_back(c);
+    if (indexed) index.push_back(s.candidate_index[k]);
   }
   // Canonical order, so that the sums in the controller never depend on robot indices.
-  std::sort(nb.begin(), nb.end(), [](const NeighbourReading& a, const NeighbourReading& b) {
+  auto before = [](const NeighbourReading& a, const NeighbourReading& b) {
     return a.offset.x() != b.offset.x() ? a.offset.x() < b.offset.x() : a.offset.y() < b.offset.y();
-  });
+  };
+  if (!indexed) {
+    std::sort(nb.begin(), nb.end(), before);
+  } else {  // the same order, carrying the indices along (ties, robots on one point, by identity)
+    auto& order = s.order;
+    order.resize(nb.size());
+    for (std::size_t k = 0; k < nb.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      if (before(nb[a], nb[b])) return true;
+      if (before(nb[b], nb[a])) return false;
+      return identity[index[a]] < identity[index[b]];
+    });
+    tmp.assign(nb.begin(), nb.end());
+    s.candidate_index.resize(std::max(s.candidate_index.size(), nb.size()));
+    for (std::size_t k = 0; k < nb.size(); ++k) s.candidate_index[k] = index[k];
+    for (std::size_t k = 0; k < nb.size(); ++k) nb[k] = tmp[order[k]], index[k] = s.candidate_index[order[k]];
+  }
+  castRays(i, s, near);
+}
 
+void World::Impl::castRays(int i, Scratch& s, const ObstacleWorld::Around& near) {
+  const RobotDef& r = robots[i];
+  const double vision = r.vision_radius;
   auto& rd = readings[i];
   rd.clear();
-  if (near.empty()) return;  // nothing within range: every ray would miss
   const auto& dirs = *ray_table_of[i];
-  obstacle_world.castRing(near, dirs.data(), r.rays, [&](int k, double f) {
-    rd.push_back({dirs[k] * (f * vision), f * vision, k});
-  });
+  if (!r.sensing.rays_hit_robots) {
+    if (near.empty()) return;  // nothing within range: every ray would miss
+    obstacle_world.castRing(near, dirs.data(), r.rays, [&](int k, double f) {
+      rd.push_back({dirs[k] * (f * vision), f * vision, k});
+    });
+    return;
+  }
+  // A lidar that sees robots: the closest of the obstacle hit and the hit among the robots'
+  // Box2D bodies (float32, as Box2D casts), ray by ray.
+  auto& f_obstacle = s.ray_fraction;
+  f_obstacle.assign(r.rays, 2.0);
+  if (!near.empty()) obstacle_world.castRing(near, dirs.data(), r.rays, [&](int k, double f) { f_obstacle[k] = f; });
+  auto& f_robot = s.robot_fraction;
+  f_robot.resize(r.rays);
+  bodies.castRing(q(i), dirs.data(), r.rays, vision, i, f_robot.data());
+  for (int k = 0; k < r.rays; ++k) {
+    const double f = std::min(f_obstacle[k], static_cast<double>(f_robot[k]));
+    if (f <= 1.0) rd.push_back({dirs[k] * (f * vision), f * vision, k});
+  }
+}
+
+void World::Impl::applySensorModel(int i, Scratch& s) {
+  // The sensor-model seam: here, and only here, the perception record is made to differ from
+  // the truth (robot_models.hpp). Every draw is keyed by (seed, robot identity, step, stream).
+  const RobotDef& r = robots[i];
+  const SensingDef& m = r.sensing;
+  const RobotDraws draws(def.seed, identity[i], static_cast<std::uint64_t>(step));
+  const Vec2 qi = q(i), pi = p(i);
+  auto& nb = neighbours[i];
+  const auto& index = neighbour_index[i];
+  if (m.latency_steps > 0) {  // where each neighbour was latency_steps ago, seen from here and now
+    for (std::size_t k = 0; k < nb.size(); ++k) {
+      const int j = index[k];
+      nb[k].offset = history.position(m.latency_steps, j) - qi;
+      nb[k].relative_velocity = history.velocity(m.latency_steps, j) - pi;
+      nb[k].distance = std::max(nb[k].offset.norm(), 1e-9);
+    }
+  }
+  auto& ids = s.ids;
+  ids.resize(nb.size());
+  for (std::size_t k = 0; k < nb.size(); ++k) ids[k] = identity[index[k]];
+  perceiveNeighbours(m, draws, motion[i].heading, nb, ids);
+  const auto& dirs = *ray_table_of[i];
+  readRays(m, draws, dirs.data(), r.rays, r.vision_radius, readings[i], s.rays);
+  belief[i] = believeSelf(m, draws, qi, pi, motion[i].drift);
 }
 
 Perception World::Impl::perception(int i, const double* P, const double* V) const {
@@ -62,6 +136,7 @@ Perception World::Impl::perception(int i, const double* P, const double* V) cons
   Perception pc;
   pc.position = Vec2(P[2 * i], P[2 * i + 1]);
   pc.velocity = Vec2(V[2 * i], V[2 * i + 1]);
+  if (models_on[i]) pc.position = belief[i].position, pc.velocity = belief[i].velocity;
   pc.target = r.target;
   pc.goal_radius = r.goal_radius;
   pc.radius = r.radius;

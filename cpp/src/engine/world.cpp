@@ -19,6 +19,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "engine/actuation.hpp"
+#include "engine/counter_rng.hpp"
 #include "engine/shape_checks.hpp"
 #include "engine/world_impl.hpp"
 
@@ -83,6 +85,7 @@ int World::addRobot(const RobotDef& r) {
     bad("max_speed × dt = " + std::to_string(r.max_speed * impl_->def.dt) +
         " m per step reaches the robot's radius " + std::to_string(r.radius) +
         " m: collisions could be stepped over; lower dt or max_speed");
+  checkRobotModels(r, impl_->def, who);
   impl_->robots.push_back(r);
   const Vec2 v0 = clampNorm(r.velocity, r.max_speed);
   impl_->pos.insert(impl_->pos.end(), {r.position.x(), r.position.y()});
@@ -135,6 +138,7 @@ void World::Impl::start() {
     }
     ray_table_of[i] = &it->second;
   }
+  startModels();  // before the bodies: a unicycle's start velocity is projected onto its heading
   if (def.robot_bodies) bodies.create(pos.data(), vel.data(), radius.data(), N);
   // Obstacle cells a little larger than the vision radius: one cell list then answers every query.
   obstacle_world.finalize(1.05 * cell + 0.5);
@@ -296,7 +300,26 @@ void World::Impl::decideBatch() {
 void World::Impl::integrateRobot(int i) {
   // Semi-implicit Euler (SPEC section 2): p ← clamp(p + u·dt, v_max); q ← q + p·dt, into the back buffer.
   const double dt = def.dt;
-  const Vec2 v = clampNorm(p(i) + decisions[i].force * dt, robots[i].max_speed);
+  const RobotDef& r = robots[i];
+  Vec2 v;
+  if (!r.actuation.any() && r.kinematics.kind == Kinematics::Holonomic) {
+    v = clampNorm(p(i) + decisions[i].force * dt, r.max_speed);
+  } else {
+    // The actuation model and the kinematics (robot_models.hpp): the commit's half of the models.
+    const RobotDraws draws(def.seed, identity[i], static_cast<std::uint64_t>(step));
+    v = actuate(r.actuation, &draws, p(i), decisions[i].force, dt, r.max_speed);
+    if (r.kinematics.kind == Kinematics::Unicycle) {
+      const UnicycleCommand c = unicycleCommand(r.kinematics, v, motion[i].heading, r.radius, r.max_speed);
+      const UnicycleStep st = unicycleStep(c, motion[i].heading, dt);
+      v = st.velocity;
+      motion_back[i].heading = st.heading;
+    }
+  }
+  if (track_headings && r.kinematics.kind == Kinematics::Holonomic)
+    motion_back[i].heading = v.squaredNorm() > 0 ? std::atan2(v.y(), v.x()) : motion[i].heading;
+  if (r.sensing.odometry_drift > 0)
+    motion_back[i].drift = driftAfterStep(r.sensing, RobotDraws(def.seed, identity[i], static_cast<std::uint64_t>(step)),
+                                          motion[i].drift, dt);
   vel_back[2 * i] = v.x();
   vel_back[2 * i + 1] = v.y();
   pos_back[2 * i] = pos[2 * i] + v.x() * dt;
@@ -308,6 +331,11 @@ void World::Impl::commit(PhaseTimes& share) {
   // Swap contents, not buffers: Python holds views of pos and vel, which must stay live.
   std::swap_ranges(pos.begin(), pos.end(), pos_back.begin());
   std::swap_ranges(vel.begin(), vel.end(), vel_back.begin());
+  if (motion_moves) {
+    motion.swap(motion_back);
+    motion_back = motion;  // robots that do not write theirs keep it
+  }
+  if (history.depth() > 0) history.push(pos.data(), vel.data());
   sensed = true;
   ++step;
   // The Box2D mirror (one task per shard) and the neighbour grid of the new state (one task)

@@ -7,9 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "engine/robot_models.hpp"
 #include "swarmnav/control/batch_controller.hpp"
 #include "swarmnav/control/controller.hpp"
 #include "engine/shapes.hpp"
+#include "swarmnav/control/controller.hpp"
 #include "swarmnav/vec2.hpp"
 
 namespace swarmnav {
@@ -26,6 +28,7 @@ struct WorldDef {
   bool introspection = false;     ///< record event, α β γ δ and terms per robot and frame
   bool line_of_sight = true;      ///< obstacles block robot–robot vision
   bool robot_bodies = true;       ///< mirror robots as Box2D kinematic bodies (see docs)
+  std::uint64_t seed = 0;         ///< key of every random draw of the sensor and actuation models
 };
 
 /// Definition of one robot. The world copies it.
@@ -39,6 +42,12 @@ struct RobotDef {
   int group = 0;            ///< group index
   Vec2 target{0.0, 0.0};    ///< the group's target, m
   double goal_radius = 2.0; ///< m
+  SensingDef sensing;        ///< how it senses (default: the truth)
+  ActuationDef actuation;    ///< how its velocity follows the force (default: exactly)
+  KinematicsDef kinematics;  ///< holonomic (default) or unicycle
+  /// Key of its random draws; −1: its index. Give each robot the same identity whatever order
+  /// robots are created in, and the run does not depend on that order.
+  std::int64_t identity = -1;
 };
 
 /// The onset of an overlap (SPEC section 5).
@@ -109,6 +118,9 @@ class World {
   const double* positions() const;
   /// Velocities, row-major N×2, m/s.
   const double* velocities() const;
+  /// Headings, rad (N): a unicycle's orientation; a holonomic robot's last direction of motion
+  /// (at the start: towards its target). Kept when some robot needs them (unicycle or a field of view).
+  std::vector<double> headings() const;
   /// Step at which each robot first arrived, −1 if not yet (empty before the first step).
   const std::vector<std::int64_t>& arrivalSteps() const;
   /// Every collision onset so far, in step and robot order.
@@ -146,6 +158,8 @@ class World {
   const std::vector<float>& framePositionsF32() const;   ///< frames × N × 2 with record_float32, else empty
   const std::vector<float>& frameVelocitiesF32() const;  ///< frames × N × 2 with record_float32 (and velocities)
   const std::vector<double>& frameTimes() const;       ///< frames
+  /// Headings per frame, frames × N, rad; recorded when some robot is a unicycle, else empty.
+  const std::vector<double>& frameHeadings() const;
   // Introspection, per frame and robot (empty unless WorldDef::introspection):
   const std::vector<std::uint8_t>& frameEvents() const;  ///< frames × N
   const std::vector<float>& frameWeights() const;        ///< frames × N × 4 (α β γ δ)

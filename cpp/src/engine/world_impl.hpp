@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "engine/sensor_model.hpp"
 #include "engine/shapes.hpp"
+#include "engine/state_history.hpp"
 #include "engine/thread_pool.hpp"
 #include "engine/world.hpp"
 #include "spatial/neighbour_grid.hpp"
@@ -44,7 +46,13 @@ inline std::string str(const Vec2& p) {
 /// that the block's perception records are still in cache when its controllers read them.
 constexpr std::int64_t kBlock = 64;
 
+/// Longest sensing latency, steps: the history holds this many past states of every robot.
+constexpr int kMaxLatencySteps = 10000;
+
 }  // namespace
+
+/// Refuses robot-model values out of range, naming the key (robot_models.cpp).
+void checkRobotModels(const RobotDef& r, const WorldDef& def, const std::string& who);
 
 struct World::Impl {
   /// Per-robot monitoring state: the overlaps seen after the previous step.
@@ -59,6 +67,12 @@ struct World::Impl {
     ObstacleWorld::Around around;
     std::vector<NeighbourReading> candidates;
     std::vector<Vec2> candidate_positions;
+    std::vector<int> candidate_index;
+    std::vector<std::size_t> order;
+    std::vector<std::uint64_t> ids;
+    std::vector<ObstacleReading> rays;
+    std::vector<double> ray_fraction;
+    std::vector<float> robot_fraction;
   };
 
   /// This thread's scratch, kept across steps (its buffers stay allocated: no allocation per step).
@@ -80,6 +94,21 @@ struct World::Impl {
   ThreadPool pool;
 
   RobotBodies bodies;  // the robots' Box2D mirror (kinematic bodies), when WorldDef::robot_bodies
+
+  // Robot models (robot_models.hpp): what each robot perceives and how it moves, when not the truth.
+  struct Motion {
+    double heading = 0.0;  // rad
+    Vec2 drift{0.0, 0.0};  // odometry drift of its position belief, m
+  };
+  std::vector<Motion> motion, motion_back;  // swapped with the state in commit
+  std::vector<std::uint64_t> identity;      // key of each robot's draws
+  std::vector<char> models_on;              // robot's SensingDef changes its perception
+  std::vector<OwnBelief> belief;            // what it believed about itself in the last sense
+  std::vector<std::vector<int>> neighbour_index;  // index of each sensed neighbour (models on)
+  StateHistory history;                     // past states, for latency
+  bool track_headings = false, record_headings = false;
+  bool motion_moves = false;  // some robot's heading or drift changes: the motion buffers swap
+  std::vector<double> frame_heading;
 
   // Sense buffers, one per robot, reused every step (capacity stays allocated).
   // (pos_back/vel_back and these hold the last step's perception after a commit: perceptionOf.)
@@ -132,6 +161,10 @@ struct World::Impl {
 
   void start();
   void senseRobot(int i, Scratch& s);
+  void senseTruth(int i, Scratch& s);
+  void castRays(int i, Scratch& s, const ObstacleWorld::Around& near);
+  void applySensorModel(int i, Scratch& s);  // the sensor-model seam
+  void startModels();
   void decideRobot(int i);
   void decideBatch();  // the batch controller's call, then its forces as the decisions
   void integrateRobot(int i);

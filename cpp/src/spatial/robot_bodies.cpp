@@ -13,6 +13,18 @@ namespace {
 /// small (cheap proxy moves) and step in parallel.
 constexpr int kMirrorShard = 128;  // 64: 2 % faster at 1e4 robots, 40 MB more at 1e5; 256: 2 % slower
 
+/// The closest hit of a ray among the bodies, skipping the robot that casts it.
+struct ClosestBody : b2RayCastCallback {
+  explicit ClosestBody(int self) : self(static_cast<uintptr_t>(self)) {}
+  float ReportFixture(b2Fixture* f, const b2Vec2&, const b2Vec2&, float fraction) override {
+    if (f->GetBody()->GetUserData().pointer == self) return -1.0f;  // its own body: ignore
+    best = std::min(best, fraction);
+    return fraction;  // clip: only closer hits are reported next, in whatever order
+  }
+  uintptr_t self;
+  float best = 2.0f;
+};
+
 }  // namespace
 
 RobotBodies::RobotBodies() = default;
@@ -31,7 +43,10 @@ void RobotBodies::create(const double* pos, const double* vel, const double* rad
     b2CircleShape shape;
     shape.m_radius = static_cast<float>(radius[i]);
     bodies_[i]->CreateFixture(&shape, 1.0f);
+    body_radius_.push_back(shape.m_radius);
   }
+  bounds_.resize(worlds_.size());
+  for (std::size_t w = 0; w < worlds_.size(); ++w) sync(static_cast<int>(w), pos, vel);
 }
 
 void RobotBodies::sync(int w, const double* pos, const double* vel) {
@@ -40,11 +55,34 @@ void RobotBodies::sync(int w, const double* pos, const double* vel) {
   // Each body is put where its robot is (float32 of the exact state: no drift) with the
   // robot's velocity; a zero-length Step then brings the broad phase up to date. Cheaper
   // than letting Box2D integrate: no island per body, no profiling timers per island.
+  std::array<float, 4> box{1e30f, 1e30f, -1e30f, -1e30f};
   for (int i = lo; i < hi; ++i) {
-    bodies_[i]->SetTransform(b2Vec2(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1])), 0.0f);
+    const b2Vec2 at(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1]));
+    bodies_[i]->SetTransform(at, 0.0f);
     bodies_[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
+    const float r = body_radius_[i] * 1.001f + 1e-4f;  // a little wide: float rounding
+    box = {std::min(box[0], at.x - r), std::min(box[1], at.y - r), std::max(box[2], at.x + r), std::max(box[3], at.y + r)};
   }
+  bounds_[w] = box;
   worlds_[w]->Step(0.0f, 1, 1);
+}
+
+void RobotBodies::castRing(const Vec2& origin, const Vec2* dirs, int rays, double length, int self,
+                           float* fraction) const {
+  for (int k = 0; k < rays; ++k) fraction[k] = 2.0f;
+  const float lx = static_cast<float>(origin.x() - length), ly = static_cast<float>(origin.y() - length);
+  const float hx = static_cast<float>(origin.x() + length), hy = static_cast<float>(origin.y() + length);
+  const b2Vec2 from(static_cast<float>(origin.x()), static_cast<float>(origin.y()));
+  for (std::size_t w = 0; w < worlds_.size(); ++w) {
+    const auto& b = bounds_[w];
+    if (b[0] > hx || b[1] > hy || b[2] < lx || b[3] < ly) continue;  // no body of this shard within reach
+    for (int k = 0; k < rays; ++k) {
+      const Vec2 end = origin + dirs[k] * length;
+      ClosestBody hit(self);
+      worlds_[w]->RayCast(&hit, from, b2Vec2(static_cast<float>(end.x()), static_cast<float>(end.y())));
+      fraction[k] = std::min(fraction[k], hit.best);
+    }
+  }
 }
 
 std::vector<double> RobotBodies::positions() const {

@@ -1,9 +1,12 @@
 #pragma once
 // The robots' Box2D mirror: each robot as a kinematic body, held where the engine's exact state
-// says (float32, as Box2D stores it). Nothing reads it yet for sensing; it keeps the robots in the
-// physics layer that a later ray sensor will query. Box2D stays inside spatial/: no b2 type here.
+// says (float32, as Box2D stores it). The ray sensor casts against it when robots are to be seen
+// (sensing.rays_hit_robots). Box2D stays inside spatial/: no b2 type here.
+#include <array>
 #include <memory>
 #include <vector>
+
+#include "swarmnav/vec2.hpp"
 
 class b2World;
 class b2Body;
@@ -25,10 +28,16 @@ class RobotBodies {
   void sync(int w, const double* pos, const double* vel);
   /// Where the bodies are, N×2 row-major (float32 widened); empty before create.
   std::vector<double> positions() const;
+  /// Casts a ring of rays from `origin` (ray k along dirs[k], `length` long) against every body but
+  /// robot `self`'s: fraction[k] = closest hit / length, or 2 when the ray hits no body. Shards whose
+  /// bodies' box misses the ring's square are skipped. Read-only: safe from many threads between syncs.
+  void castRing(const Vec2& origin, const Vec2* dirs, int rays, double length, int self, float* fraction) const;
 
  private:
   std::vector<std::unique_ptr<b2World>> worlds_;
   std::vector<b2Body*> bodies_;
+  std::vector<float> body_radius_;
+  std::vector<std::array<float, 4>> bounds_;  // per shard: min x, min y, max x, max y of its bodies
 };
 
 }  // namespace swarmnav
