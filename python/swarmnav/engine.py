@@ -71,6 +71,7 @@ def _collect(scenario: Scenario, world, wall_time: float, interrupted: bool, int
     if intro is not None:
         intro["event_names"] = np.array(world.event_names)
     velocities = world.frame_velocities()
+    headings = world.frame_headings()
     return Result(
         scenario=scenario,
         metrics=compose_metrics(scenario, world, wall_time, interrupted),
@@ -80,6 +81,7 @@ def _collect(scenario: Scenario, world, wall_time: float, interrupted: bool, int
         arrival_step=world.arrival_steps,
         collisions=world.collisions,
         introspection=intro,
+        headings=headings if headings.size else None,
     )
 
 

@@ -39,6 +39,7 @@ class Result:
     arrival_step: np.ndarray
     collisions: np.ndarray
     introspection: Optional[dict] = None
+    headings: Optional[np.ndarray] = None  # frames × robots, rad: recorded when some robot is a unicycle
     _sight_world: Any = dataclasses.field(default=None, repr=False)  # an engine World, built on first use
 
     @property
@@ -71,6 +72,8 @@ class Result:
                       dt=np.float64(self.scenario.world.dt))
         if self.velocities is not None:
             arrays["velocities"] = self.velocities
+        if self.headings is not None:
+            arrays["headings"] = self.headings
         atomic.write_npz(out / "trajectory.npz", **arrays)
         if self.introspection is not None:
             atomic.write_npz(out / "introspection.npz", term_names=np.array(TERM_NAMES), **self.introspection)
@@ -104,4 +107,4 @@ def load_run(run_dir) -> Result:
                                        traj["positions"].shape[1])
     return Result(scenario=scenario, metrics=metrics, times=traj["times"], positions=traj["positions"],
                   velocities=traj.get("velocities"), arrival_step=traj["arrival_step"],
-                  collisions=traj["collisions"], introspection=intro)
+                  collisions=traj["collisions"], introspection=intro, headings=traj.get("headings"))

@@ -191,6 +191,8 @@ def check_trajectory(z: dict, path: Path, robots: int) -> dict:
            "collisions": _array(z, path, "collisions", (None, 4), "i")}
     if "velocities" in z:
         out["velocities"] = _array(z, path, "velocities", (frames, n, 2), "f")
+    if "headings" in z:
+        out["headings"] = _array(z, path, "headings", (frames, n), "f")
     return out
 
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from ._engine import core
 from .scenario import CONTROLLER_KINDS, Scenario, ScenarioError
+from .scenario.robot_models import robot_models
 
 
 def controller_config(scenario: Scenario) -> tuple[str, dict]:
@@ -61,7 +62,7 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
     nthreads = threads if threads is not None else (w.threads or 0)
     world = core.World(dt=w.dt, threads=nthreads,
                        record_every=record_every if record_every is not None else w.record_every,
-                       introspection=introspection, line_of_sight=w.line_of_sight)
+                       introspection=introspection, line_of_sight=w.line_of_sight, seed=w.seed)
     try:
         for spec in scenario.obstacle_specs():
             name = f"obstacles[{spec['index']}] ({spec['kind']})"
@@ -78,7 +79,7 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
         t = scenario.robot_table()
         try:
             world.add_robots(t.position, t.radius, t.max_speed, t.vision_radius, t.rays.astype(np.int32),
-                             t.group.astype(np.int32), t.target, t.goal_radius)
+                             t.group.astype(np.int32), t.target, t.goal_radius, models=robot_models(scenario))
             world.check_start()
         except ValueError as exc:
             raise ScenarioError(scenario.source, ("groups",), str(exc)) from None

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from pathlib import Path
 from typing import Optional
 
 from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, UsageError
@@ -125,6 +126,14 @@ def cmd_study(args) -> int:
     from ..sweeps import run_study
     from ..sweeps import SweepAborted, SweepInterrupted
 
+    if _is_robustness(args.spec):  # a study of noise levels (swarmnav.robustness), not a sweep spec
+        from ..sweeps.robustness import run_robustness
+
+        done = run_robustness(args.spec, args.out, seeds=args.seeds, workers=args.workers or 2, docs=args.docs,
+                              progress=not args.quiet)
+        print(f"{done['runs']} runs; wrote " + ", ".join(str(p) for p in done["written"]))
+        return EXIT_OK
+
     client, where = _executor(args)
     argv = (["study", "--spec", args.spec, "--out", args.out] + (["--seeds", str(args.seeds)] if args.seeds else [])
             + (["--docs", args.docs] if args.docs != "docs" else []) + _executor_argv(args))
@@ -147,6 +156,17 @@ def cmd_study(args) -> int:
     print(f"{study.outcome.planned} runs in {study.outcome.elapsed:.1f} s; wrote "
           + ", ".join(str(p) for p in study.written))
     return EXIT_OK
+
+
+def _is_robustness(spec) -> bool:
+    """A robustness study file has a top-level noise: section."""
+    import yaml
+
+    try:
+        doc = yaml.safe_load(Path(spec).read_text())
+    except (OSError, yaml.YAMLError):
+        return False
+    return isinstance(doc, dict) and "noise" in doc
 
 
 def _add_executor(p: argparse.ArgumentParser) -> None:

@@ -268,6 +268,8 @@ def trajectories(result, ax=None, *, title: Optional[str] = None, snapshots: Opt
                    c=colours, edgecolors="0.15", linewidths=0.6, zorder=6)
     draw_robots(ax, pos[0], radius, colours, face=False, linewidth=1.0, zorder=6)
     draw_robots(ax, pos[-1], radius, colours, zorder=7, edge="black", linewidth=1.8 if n <= 30 else 0.7)
+    for f in list(frames) + [len(pos) - 1]:
+        draw_headings(ax, result, f)
     if labels:
         for i in range(n):
             ax.annotate(str(i), tuple(pos[0, i]), xytext=(-5, 0), textcoords="offset points", ha="right",
@@ -368,6 +370,7 @@ def snapshots(result, count: int = 6, fig=None, *, sight: bool = True, vision: b
                                                 edgecolors=colours, linewidths=0.5, linestyles="--", alpha=0.6,
                                                 zorder=5))
         draw_robots(ax, pos[f], radius, colours, zorder=6)
+        draw_headings(ax, result, f)
         if len(hits):
             mine = hit_frames <= f
             if mine.any():
@@ -416,6 +419,20 @@ def save_figure(fig, path, *, dpi: Optional[float] = None) -> None:
     write_bytes(path, figure_png(fig, dpi=dpi))
 
 
+def draw_headings(ax, result, frame: int, *, zorder: int = 8) -> None:
+    """A unicycle robot's heading at a frame: a black line from its centre to its rim and a
+    little beyond (nothing for runs without recorded headings)."""
+    if getattr(result, "headings", None) is None:
+        return
+    from matplotlib.collections import LineCollection
+
+    pos = result.positions[frame]
+    h = result.headings[frame]
+    reach = 1.4 * np.asarray(result.robots.radius, float)
+    tips = pos + reach[:, None] * np.stack([np.cos(h), np.sin(h)], axis=1)
+    ax.add_collection(LineCollection(np.stack([pos, tips], axis=1), colors="black", linewidths=1.2, zorder=zorder))
+
+
 def trajectories_figure(result, **kwargs):
     """A new Figure holding :func:`trajectories`."""
     plt = _pyplot()
@@ -438,7 +455,7 @@ def save_snapshots(result, path, count: int = 6, **kwargs) -> None:
 
 
 __all__: Sequence[str] = (
-    "draw_obstacles", "draw_robots", "draw_sight", "draw_targets", "robot_colours", "save_figure",
+    "draw_headings", "draw_obstacles", "draw_robots", "draw_sight", "draw_targets", "robot_colours", "save_figure",
     "save_snapshots", "save_trajectories", "scene_limits", "snapshot_frames", "snapshots", "trajectories",
     "trajectories_figure",
 )

@@ -10,6 +10,7 @@ from . import geometry
 from .errors import ScenarioError, xy
 from .limits import BYTES_PER_ROBOT_FRAME, COORDINATE_LIMIT, MAX_STEPS, OVERLAP_TOLERANCE
 from .placement import describe_robot
+from .robot_models import check_latency
 from .schema import RobotTable, Scenario
 
 
@@ -47,6 +48,7 @@ def check_time(s: Scenario, src: str) -> None:
         reason = f"needs {ratio:.3g} steps of {w.dt:g} s, more than the engine's {MAX_STEPS:,}"
         raise ScenarioError(src, ("world", "duration"), reason)
     steps = math.floor(ratio)
+    check_latency(s, src, steps)
     for g, group in enumerate(s.groups):
         if group.max_speed * w.dt >= group.radius:
             raise ScenarioError(

@@ -11,6 +11,7 @@ from .controller import checked_controller
 from .errors import ScenarioError, type_word
 from .overrides import apply_parsed, parse_overrides
 from .placement import place_robots
+from .robot_models import GroupActuation, GroupSensing, merged_section
 from .schema import ROBOT_KEYS, RobotTable, Scenario, blame_override, from_pydantic
 from .strict_yaml import StrictLoader, yaml_error_reason
 
@@ -70,7 +71,9 @@ def parse_scenario(doc: dict, source: str = "<dict>", overrides=()) -> Scenario:
 def _resolve(scenario: Scenario, source: str) -> Scenario:
     """Fill each group's robot keys from the defaults; check and normalise the controller."""
     groups = [
-        g.model_copy(update={k: getattr(scenario.robot, k) for k in ROBOT_KEYS if getattr(g, k) is None})
+        g.model_copy(update={k: getattr(scenario.robot, k) for k in ROBOT_KEYS if getattr(g, k) is None}
+                     | {"sensing": merged_section(scenario.sensing, g.sensing, GroupSensing),
+                        "actuation": merged_section(scenario.actuation, g.actuation, GroupActuation)})
         for g in scenario.groups
     ]
     controller = checked_controller(scenario.controller, source)

@@ -28,6 +28,7 @@ from .fields import (
     pair_checker,
 )
 from .limits import MAX_STEPS, MAX_THREADS, SCHEMA_VERSION
+from .robot_models import KINEMATICS_KEYS, Actuation, Distance, GroupActuation, GroupSensing, Kinematics, Sensing, TurnRate
 
 
 class _Model(BaseModel):
@@ -74,6 +75,10 @@ class RobotDefaults(_Model):
     max_speed: Annotated[float, number(gt=0)] = 2.0
     vision_radius: Annotated[float, number(gt=0)] = 4.0
     rays: Annotated[int, integer(ge=3, le=1024)] = 32
+    kinematics: Kinematics = "holonomic"  # or unicycle (docs/robot-models.md)
+    max_angular_speed: TurnRate = 6.0  # unicycle turn-rate limit, rad/s
+    wheel_base: Distance = 0.0  # unicycle wheel separation, m (> 0: each wheel within max_speed)
+    lookahead: Distance = 0.0  # unicycle: the steered point this far ahead of the centre, m (0: the radius)
 
 
 class Grid(_Model):
@@ -101,7 +106,7 @@ class Start(_OneOf):
     jitter: Annotated[float, length(ge=0)] = 0.0
 
 
-ROBOT_KEYS = ("radius", "max_speed", "vision_radius", "rays")
+ROBOT_KEYS = ("radius", "max_speed", "vision_radius", "rays") + tuple(KINEMATICS_KEYS)
 
 
 class Group(_Model):
@@ -117,11 +122,24 @@ class Group(_Model):
         max_speed: float
         vision_radius: float
         rays: int
+        kinematics: str
+        max_angular_speed: float
+        wheel_base: float
+        lookahead: float
+        sensing: GroupSensing
+        actuation: GroupActuation
     else:
         radius: Optional[Annotated[float, number(gt=0)]] = None
         max_speed: Optional[Annotated[float, number(gt=0)]] = None
         vision_radius: Optional[Annotated[float, number(gt=0)]] = None
         rays: Optional[Annotated[int, integer(ge=3, le=1024)]] = None
+        kinematics: Optional[Kinematics] = None
+        max_angular_speed: Optional[TurnRate] = None
+        wheel_base: Optional[Distance] = None
+        lookahead: Optional[Distance] = None
+        # Per-group sensor and actuation models, key by key over the top-level sections.
+        sensing: Optional[GroupSensing] = None
+        actuation: Optional[GroupActuation] = None
 
 
 class Circle(_Model):
@@ -219,6 +237,8 @@ class Scenario(_Model):
     groups: list[Group]
     obstacles: list[Obstacle] = []
     controller: dict[Text, ControllerValue] = Field(default_factory=dict)
+    sensing: Sensing = Sensing()
+    actuation: Actuation = Actuation()
 
     _source: str = PrivateAttr(default="<dict>")
     _table: Optional[RobotTable] = PrivateAttr(default=None)
