@@ -89,6 +89,23 @@ def test_unicycle_runs_record_headings_along_the_velocity(tmp_path):
     assert np.abs(side).max() < 1e-12
     back = swarmnav.load_run(r.save(tmp_path / "run"))
     assert np.array_equal(back.headings, r.headings)
+    # The pictures draw each heading: a segment from the centre along it.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from swarmnav.pictures import plot
+
+    fig, ax = plt.subplots()
+    plot.draw_headings(ax, r, 100)
+    seg = np.asarray(ax.collections[-1].get_segments())
+    plt.close(fig)
+    assert seg.shape == (9, 2, 2)
+    assert np.allclose(seg[:, 0], r.positions[100])
+    d = seg[:, 1] - seg[:, 0]
+    assert np.allclose(np.arctan2(d[:, 1], d[:, 0]), r.headings[100])
+    plot.save_trajectories(r, tmp_path / "t.png")
 
 
 PAPER = ["paper-wall", "paper-corridor", "paper-c-shape"]

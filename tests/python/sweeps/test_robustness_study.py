@@ -1,0 +1,89 @@
+"""The robustness study's plumbing: the file is checked, the plan shares the "none" level, the
+summary is a Wilson interval of the right counts, and the report lands between its markers."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from swarmnav.scenario import ScenarioError
+from swarmnav.sweeps import robustness as rb
+from swarmnav.sweeps.tables import wilson_interval
+
+STUDY = Path(__file__).resolve().parents[3] / "studies" / "robustness.yaml"
+
+
+def test_the_study_file_covers_what_the_issue_asks():
+    spec = rb.load_study(STUDY)
+    assert {"paper", "potential_field", "target_only"} <= set(spec.controllers)
+    assert set(spec.kinematics) == {"holonomic", "unicycle"}
+    assert len(spec.trap_families) >= 2 and len(spec.scenarios) == 3
+    assert all(len(k.levels) >= 5 for k in spec.noise)
+    # Every noise kind's key is a real scenario key at every level.
+    from swarmnav import load_scenario
+
+    for kind in spec.noise:
+        for level in kind.levels:
+            load_scenario(spec.scenarios[0], [f"{kind.key}={level}"])
+
+
+def test_plan_runs_the_none_level_once_per_seed():
+    spec = rb.load_study(STUDY)
+    tasks = rb.plan(spec, 2)
+    per_seed = len(rb.scenario_names(spec)) * len(spec.controllers) * len(spec.kinematics)
+    levels = sum(len(k.levels) - 1 for k in spec.noise)
+    assert len(tasks) == 2 * per_seed * (1 + levels)
+    assert len({rb.task_key(t) for t in tasks}) == len(tasks)
+    assert [t["seed"] for t in tasks] == sorted(t["seed"] for t in tasks)  # seed by seed
+
+
+def test_summary_pools_the_none_level_into_every_kind():
+    spec = rb.StudySpec(name="x", seeds=3, scenarios=("a.yaml",), trap_families=(), overrides={},
+                        controllers=("paper",), kinematics=("holonomic",),
+                        noise=(rb.NoiseKind("n1", "sensing.ray_noise", (0, 0.1)),
+                               rb.NoiseKind("n2", "sensing.ray_dropout", (0, 0.5))))
+    rows = [dict(scenario="a", controller="paper", kinematics="holonomic", seed=s, kind="none", level=None,
+                 success=s != 2, collisions=0) for s in range(3)]
+    rows += [dict(scenario="a", controller="paper", kinematics="holonomic", seed=s, kind="n2", level=0.5,
+                  success=s == 0, collisions=1) for s in range(3)]
+    summary = rb.summarise(spec, rows)
+    cell = {(c["kind"], c["level"], c["scenario"]): c for c in summary}
+    for kind in ("n1", "n2"):
+        none = cell[(kind, 0, "all")]
+        assert (none["successes"], none["runs"]) == (2, 3)
+        assert (none["low"], none["high"]) == pytest.approx(wilson_interval(2, 3))
+    bad = cell[("n2", 0.5, "a")]
+    assert (bad["successes"], bad["runs"], bad["collisions"]) == (1, 3, 3)
+    assert ("n1", 0.1, "all") not in cell  # never run
+
+
+def test_report_replaces_only_its_block(tmp_path):
+    spec = rb.StudySpec(name="x", seeds=1, scenarios=("a.yaml",), trap_families=(), overrides={},
+                        controllers=("paper",), kinematics=("holonomic", "unicycle"),
+                        noise=(rb.NoiseKind("n1", "sensing.ray_noise", (0, 0.1), "m"),))
+    rows = [dict(scenario="a", controller="paper", kinematics=k, seed=0, kind=kind, level=lv, success=True,
+                 collisions=0) for k in ("holonomic", "unicycle") for kind, lv in (("none", None), ("n1", 0.1))]
+    doc = tmp_path / "robustness-study.md"
+    doc.write_text(f"# Title\n\nreading stays\n\n{rb.BEGIN}\nold\n{rb.END}\n\ntail stays\n")
+    written = rb.write_report(spec, rows, tmp_path, 1, "s.yaml")
+    text = doc.read_text()
+    assert "reading stays" in text and "tail stays" in text and "old" not in text
+    assert "![n1](images/robustness/n1.png)" in text
+    assert "| 0.1 | 100 % (" in text
+    assert (tmp_path / "images" / "robustness" / "n1.png").stat().st_size > 1000
+    assert doc in written
+
+
+@pytest.mark.parametrize("text, path", [
+    ("seeds: 3\n", "<top>"),
+    ("noise: {a: {key: sensing.ray_noise, levels: [0]}}\n", "noise.a.levels"),
+    ("noise: {a: {key: sensing.ray_noise, levels: [0, 1]}}\ntrap_families: [blob]\n", "trap_families[0]"),
+    ("noise: {a: {key: sensing.ray_noise, levels: [0, 1]}}\nseed: 3\n", "seed"),
+])
+def test_bad_study_files_name_the_key(tmp_path, text, path):
+    f = tmp_path / "s.yaml"
+    f.write_text(text)
+    with pytest.raises(ScenarioError) as e:
+        rb.load_study(f)
+    if path != "<top>":
+        assert f": {path}: " in str(e.value)
