@@ -116,24 +116,36 @@ def task_key(t: dict) -> str:
     return f"{t['scenario']}|{t['controller']}|{t['kinematics']}|{t['kind']}|{t['level']}|{t['seed']}"
 
 
-def _overrides(spec: StudySpec, t: dict, trap: bool) -> list:
-    out = [] if trap else [f"{k}={v}" for k, v in spec.overrides.items()]
-    out += [f"world.seed={t['seed']}", f"controller.kind={t['controller']}", f"robot.kinematics={t['kinematics']}"]
+def _overrides(spec: StudySpec, t: dict, groups: Optional[int] = None) -> list:
+    """The run's overrides. ``groups``: set the robot keys in each of that many groups instead (a
+    generated scenario comes fully resolved: its groups carry every robot and model key)."""
+    out = [] if groups is not None else [f"{k}={v}" for k, v in spec.overrides.items()]
+    out += [f"world.seed={t['seed']}", f"controller.kind={t['controller']}"]
+    robot = {"robot.kinematics": t["kinematics"]}
     if t["kind"] != "none":
-        key = next(k.key for k in spec.noise if k.name == t["kind"])
-        out.append(f"{key}={t['level']}")
+        robot[next(k.key for k in spec.noise if k.name == t["kind"])] = t["level"]
+    for key, value in robot.items():
+        if groups is None:
+            out.append(f"{key}={value}")
+        else:  # robot.kinematics -> groups.g.kinematics; sensing.x -> groups.g.sensing.x
+            local = key.removeprefix("robot.")
+            out += [f"groups.{g}.{local}={value}" for g in range(groups)]
     return out
+
+
+def task_scenario(spec: StudySpec, t: dict):
+    """The scenario one task runs (noise, kinematics, controller and seed applied)."""
+    if t["scenario"].startswith("trap-") and t["scenario"][5:] in spec.trap_families:
+        trap = traps.scenario(t["scenario"][5:], 1000 + t["seed"])
+        return parse_scenario(trap.to_dict(), source=trap.name, overrides=_overrides(spec, t, groups=len(trap.groups)))
+    path = next(p for p in spec.scenarios if Path(p).stem == t["scenario"])
+    return load_scenario(path, _overrides(spec, t))
 
 
 def run_task(spec: StudySpec, t: dict) -> dict:
     """One run; the row the tables are made of."""
     started = time.perf_counter()
-    if t["scenario"].startswith("trap-") and t["scenario"][5:] in spec.trap_families:
-        trap = traps.scenario(t["scenario"][5:], 1000 + t["seed"])
-        s = parse_scenario(trap.to_dict(), source=trap.name, overrides=_overrides(spec, t, trap=True))
-    else:
-        path = next(p for p in spec.scenarios if Path(p).stem == t["scenario"])
-        s = load_scenario(path, _overrides(spec, t, trap=False))
+    s = task_scenario(spec, t)
     m = run(s, threads=1, progress=False).metrics
     return t | {"key": task_key(t), "success": bool(m["success"]), "arrived": m["arrived"], "robots": m["robots"],
                 "collisions": m["collisions"]["robot_robot"] + m["collisions"]["robot_obstacle"],

@@ -27,6 +27,19 @@ def test_the_study_file_covers_what_the_issue_asks():
             load_scenario(spec.scenarios[0], [f"{kind.key}={level}"])
 
 
+@pytest.mark.parametrize("scenario", ["paper-corridor", "trap-u", "trap-room"])
+def test_each_task_sets_its_noise_kinematics_and_controller(scenario):
+    # A trap comes fully resolved (its groups carry every robot key): the task must still reach them.
+    spec = rb.load_study(STUDY)
+    t = dict(scenario=scenario, controller="potential_field", kinematics="unicycle", seed=3, kind="latency",
+             level=10)
+    s = rb.task_scenario(spec, t)
+    assert s.controller["kind"] == "potential_field" and s.world.seed == 3
+    assert all(g.kinematics == "unicycle" and g.sensing.latency_steps == 10 for g in s.groups)
+    base = rb.task_scenario(spec, t | {"kind": "none", "level": None, "kinematics": "holonomic"})
+    assert all(g.kinematics == "holonomic" and g.sensing.latency_steps == 0 for g in base.groups)
+
+
 def test_plan_runs_the_none_level_once_per_seed():
     spec = rb.load_study(STUDY)
     tasks = rb.plan(spec, 2)
