@@ -430,7 +430,7 @@ def draw_headings(ax, result, frame: int, *, zorder: int = 8) -> None:
     h = result.headings[frame]
     reach = 1.4 * np.asarray(result.robots.radius, float)
     tips = pos + reach[:, None] * np.stack([np.cos(h), np.sin(h)], axis=1)
-    ax.add_collection(LineCollection(np.stack([pos, tips], axis=1), colors="black", linewidths=1.2, zorder=zorder))
+    ax.add_collection(LineCollection(list(np.stack([pos, tips], axis=1)), colors="black", linewidths=1.2, zorder=zorder))
 
 
 def trajectories_figure(result, **kwargs):

@@ -98,7 +98,7 @@ class GroupActuation(BaseModel):
 
 
 #: The kinematics keys of ``robot:`` (and of each group) with their defaults.
-KINEMATICS_KEYS = {"kinematics": "holonomic", "max_angular_speed": 6.0, "wheel_base": 0.0, "lookahead": 0.0}
+KINEMATICS_KEYS: dict[str, Any] = {"kinematics": "holonomic", "max_angular_speed": 6.0, "wheel_base": 0.0, "lookahead": 0.0}
 
 
 def merged_section(top: BaseModel, group: Optional[BaseModel], cls: type[BaseModel]) -> BaseModel:
