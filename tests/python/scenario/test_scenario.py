@@ -106,7 +106,12 @@ def test_defaults():
         "dt": 0.03, "duration": 120.0, "seed": 0, "threads": None, "record_every": 1,
         "line_of_sight": True, "max_record_bytes": 4 * 2**30,
     }  # fmt: skip
-    assert s.robot.model_dump() == {"radius": 0.25, "max_speed": 2.0, "vision_radius": 4.0, "rays": 32}
+    assert s.robot.model_dump() == {"radius": 0.25, "max_speed": 2.0, "vision_radius": 4.0, "rays": 32,
+                                    "kinematics": "holonomic", "max_angular_speed": 6.0, "wheel_base": 0.0,
+                                    "lookahead": 0.0}  # fmt: skip
+    assert s.sensing.model_dump()["field_of_view"] == 360.0 and not any(
+        v for k, v in s.sensing.model_dump().items() if k != "field_of_view")  # every sensor model off
+    assert not any(s.actuation.model_dump().values())
     group = s.groups[0]
     assert (group.goal_radius, group.start.jitter) == (2.0, 0.0)
     assert (group.radius, group.max_speed, group.vision_radius, group.rays) == (0.25, 2.0, 4.0, 32)
