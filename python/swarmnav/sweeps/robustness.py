@@ -185,7 +185,8 @@ def run_robustness(study_path, out, *, seeds: Optional[int] = None, workers: int
                 print(f"  {k + 1}/{len(tasks)} runs, {time.perf_counter() - started:.0f} s", flush=True)
     wanted = {task_key(t) for t in plan(spec, seeds)}
     table = [r for key, r in rows.items() if key in wanted]
-    written = write_report(spec, table, Path(docs), seeds or spec.seeds, study_path)
+    written = write_report(spec, table, Path(docs), seeds or spec.seeds, study_path,
+                           complete=complete_seeds(spec, rows.keys(), seeds or spec.seeds))
     return {"runs": len(table), "written": written}
 
 
@@ -261,11 +262,24 @@ def tables(spec: StudySpec, summary: list) -> str:
     return "\n".join(lines)
 
 
-def write_report(spec: StudySpec, rows: list, docs: Path, seeds: int, study_path) -> list:
+def complete_seeds(spec: StudySpec, keys, seeds: int) -> int:
+    """How many seeds, from 0 up, have every run done (a study stopped early has the first few)."""
+    done = set(keys)
+    n = 0
+    while n < seeds and all(task_key(t) in done for t in plan(spec, n + 1) if t["seed"] == n):
+        n += 1
+    return n
+
+
+def write_report(spec: StudySpec, rows: list, docs: Path, seeds: int, study_path,
+                 complete: Optional[int] = None) -> list:
     summary = summarise(spec, rows)
     images = docs / "images" / "robustness"
     written = []
-    body = [f"Seeds per cell: {seeds} (`swarmnav study --spec {study_path} --seeds {seeds}`); "
+    done = seeds if complete is None else complete
+    partial = f" (asked for {seeds}; every run of seeds 0–{done - 1}, and {len(rows) - done * len(plan(spec, 1))} " \
+              f"runs of the next)" if done < seeds else ""
+    body = [f"Seeds: {done}{partial}, from `swarmnav study --spec {study_path} --seeds {seeds}`; "
             f"{len(rows)} runs; errors: {sum(1 for r in rows if r.get('error'))}.", ""]
     for kind in spec.noise:
         path = images / f"{kind.name}.png"
@@ -282,5 +296,4 @@ def write_report(spec: StudySpec, rows: list, docs: Path, seeds: int, study_path
     text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: block, text, flags=re.S)
     atomic.write_bytes(doc, text.encode())
     written.append(doc)
-    atomic.write_json(docs / "images" / "robustness" / "summary.json", summary)
     return written

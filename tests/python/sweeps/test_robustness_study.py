@@ -100,3 +100,15 @@ def test_bad_study_files_name_the_key(tmp_path, text, path):
         rb.load_study(f)
     if path != "<top>":
         assert f": {path}: " in str(e.value)
+
+
+def test_complete_seeds_counts_only_seeds_with_every_run():
+    spec = rb.StudySpec(name="x", seeds=3, scenarios=("a.yaml",), trap_families=(), overrides={},
+                        controllers=("paper",), kinematics=("holonomic",),
+                        noise=(rb.NoiseKind("n1", "sensing.ray_noise", (0, 0.1, 0.2)),))
+    tasks = rb.plan(spec, 3)
+    keys = [rb.task_key(t) for t in tasks]
+    assert len(keys) == 9
+    assert rb.complete_seeds(spec, keys, 3) == 3
+    assert rb.complete_seeds(spec, keys[:5], 3) == 1   # seed 1 lacks a run
+    assert rb.complete_seeds(spec, keys[3:], 3) == 0   # seed 0 lacks all
