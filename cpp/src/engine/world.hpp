@@ -8,9 +8,8 @@
 #include <vector>
 
 #include "engine/robot_models.hpp"
-#include "swarmnav/control/batch_controller.hpp"
-#include "swarmnav/control/controller.hpp"
 #include "engine/shapes.hpp"
+#include "swarmnav/control/batch_controller.hpp"
 #include "swarmnav/control/controller.hpp"
 #include "swarmnav/vec2.hpp"
 
