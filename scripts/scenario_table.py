@@ -6,7 +6,10 @@
 Prints a Markdown table (the one in docs/scenarios.md). Seed s runs with world.seed=s and
 every group's start jitter set to --jitter (seed 0 with --jitter 0 is the file as written).
 ``--traps u,v,nested,room,comb,spiral`` adds random trap families (swarmnav.traps): there
-seed s is the layout itself (trap-FAMILY-s).
+seed s is the layout itself (trap-FAMILY-s); ``--traps all`` is every family, ``--traps harder``
+the long wall, maze, bay, counterflow, crowd and slit families. ``--layouts N`` runs trap
+families over N layouts (default: --seeds). ``--failures DIR`` saves every failing run of the
+first controller into DIR/NAME (``swarmnav plot DIR/NAME`` draws it).
 """
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ CONTROLLERS = {"paper": [], "potential_field": ["controller.kind=potential_field
 
 
 def one(job):
-    path, seed, jitter, controller, extra = job
+    path, seed, jitter, controller, extra, failures = job
     import swarmnav
 
     if path.startswith("trap:"):  # a random trap family: seed picks the layout
@@ -27,12 +30,22 @@ def one(job):
 
         s = swarmnav.parse_scenario(traps.document(path[5:], seed), source=path,
                                     overrides=CONTROLLERS[controller] + list(extra))
-        return path, controller, seed, swarmnav.run(s, threads=1, progress=False).metrics
-    s0 = swarmnav.load_scenario(path)
-    overrides = [f"world.seed={seed}"] + [f"groups.{g}.start.jitter={jitter}" for g in range(len(s0.groups))]
-    s = swarmnav.load_scenario(path, overrides + CONTROLLERS[controller] + list(extra))
-    m = swarmnav.run(s, threads=1, progress=False).metrics
-    return path, controller, seed, m
+    else:
+        s0 = swarmnav.load_scenario(path)
+        overrides = [f"world.seed={seed}"] + [f"groups.{g}.start.jitter={jitter}" for g in range(len(s0.groups))]
+        s = swarmnav.load_scenario(path, overrides + CONTROLLERS[controller] + list(extra))
+    r = swarmnav.run(s, threads=1, progress=False)
+    if failures and not r.metrics["success"]:
+        r.save(Path(failures) / f"{Path(path).stem if not path.startswith('trap:') else path[5:]}-{controller}-{seed}")
+    return path, controller, seed, r.metrics
+
+
+def families(spec: str) -> list[str]:
+    """The trap families named by --traps (comma list, or 'all', 'classic', 'harder')."""
+    from swarmnav import traps
+
+    named = {"all": traps.FAMILIES, "classic": traps.CLASSIC, "harder": traps.HARDER}
+    return [f for part in spec.split(",") if part for f in named.get(part, (part,))]
 
 
 def main() -> int:
@@ -44,12 +57,17 @@ def main() -> int:
     ap.add_argument("--controllers", default="paper,potential_field")
     ap.add_argument("--set", dest="extra", action="append", default=[])
     ap.add_argument("--traps", default="", help="also random trap families, e.g. u,v,room (swarmnav.traps)")
+    ap.add_argument("--layouts", type=int, default=None, help="layouts per trap family (default: --seeds)")
+    ap.add_argument("--failures", default="", help="save failing runs of the first controller here")
+    ap.add_argument("--only-traps", action="store_true", help="no scenario files, only the --traps families")
     ap.add_argument("--verbose", action="store_true", help="print every failing run")
     a = ap.parse_args()
-    paths = a.scenarios or sorted(str(p) for p in Path("scenarios").glob("*.yaml"))
-    paths += [f"trap:{f}" for f in a.traps.split(",") if f]
+    paths = a.scenarios or ([] if a.only_traps else sorted(str(p) for p in Path("scenarios").glob("*.yaml")))
+    paths += [f"trap:{f}" for f in families(a.traps)]
     controllers = a.controllers.split(",")
-    jobs = [(p, s, a.jitter, c, a.extra) for p in paths for c in controllers for s in range(a.seeds)]
+    layouts = a.seeds if a.layouts is None else a.layouts
+    jobs = [(p, s, a.jitter, c, a.extra, a.failures if c == controllers[0] else "")
+            for p in paths for c in controllers for s in range(layouts if p.startswith("trap:") else a.seeds)]
     rows: dict = {}
     with cf.ProcessPoolExecutor(a.workers) as pool:
         for path, c, seed, m in pool.map(one, jobs, chunksize=1):

@@ -3,9 +3,11 @@
 Families (each drawn with random size, depth, wall thickness, orientation and robot count):
 ``u`` (a U opening towards the robots), ``v`` (a wedge), ``nested`` (a U inside a larger U),
 ``room`` (robots start in a room whose door faces away from the target), ``comb`` (a wall with
-pockets), ``spiral`` (a U whose inner arm curls back). They exist to test the controller on
-traps it was never tuned on: ``swarmnav.traps.scenario(family, seed)`` returns a validated
-Scenario.
+pockets), ``spiral`` (a U whose inner arm curls back). Harder families, whole layouts drawn in
+``swarmnav.scenario.trap_layouts``: ``long_wall``, ``maze``, ``bay``, ``counterflow``, ``crowd``,
+``slits``; each is redrawn until a grid search finds a path for every robot (a layout is always
+solvable). They exist to test the controller on traps it was never tuned on:
+``swarmnav.traps.scenario(family, seed)`` returns a validated Scenario.
 
 >>> from swarmnav import traps
 >>> s = traps.scenario("u", seed=3)
@@ -19,10 +21,14 @@ from typing import Callable
 
 import numpy as np
 
+from . import reachability, trap_layouts
 from .loading import parse_scenario
 from .schema import Scenario
 
-FAMILIES = ("u", "v", "nested", "room", "comb", "spiral")
+CLASSIC = ("u", "v", "nested", "room", "comb", "spiral")
+HARDER = tuple(trap_layouts.BUILDERS)
+FAMILIES = CLASSIC + HARDER
+PATH_CLEARANCE = 0.35  # a drawn layout leaves a path this far from every obstacle (a robot is 0.25 m; grid 0.2 m)
 
 
 def _rot(points, angle: float, about=(0.0, 0.0)) -> list[list[float]]:
@@ -96,10 +102,46 @@ _BUILDERS: dict[str, Callable] = {"u": _family_u, "v": _family_v, "nested": _fam
                                   "room": _family_room, "comb": _family_comb, "spiral": _family_spiral}
 
 
+def _turned(doc: dict, heading: float) -> dict:
+    """The layout turned by `heading` about the origin (obstacles, starts and targets)."""
+    for item in doc["obstacles"]:
+        kind, shape = next(iter(item.items()))
+        if kind == "wall":
+            shape["points"] = _rot(shape["points"], heading)
+        else:  # box
+            shape["center"] = _rot([shape["center"]], heading)[0]
+            shape["angle"] = round(shape["angle"] + math.degrees(heading), 3)
+    for g in doc["groups"]:
+        g["target"] = _rot([g["target"]], heading)[0]
+        grid = g["start"].pop("grid")  # the block turns with the layout: explicit positions
+        count, columns, sp = g["count"], min(grid["columns"], g["count"]), grid["spacing"]
+        rows = -(-count // columns)
+        cx, cy = grid["center"]
+        local = [[cx + (k % columns - (columns - 1) / 2) * sp, cy + (k // columns - (rows - 1) / 2) * sp]
+                 for k in range(count)]
+        g["start"]["positions"] = _rot(local, heading)
+    return doc
+
+
+def _harder(family: str, seed: int) -> dict:
+    index = FAMILIES.index(family)
+    for attempt in range(50):  # redraw until every robot has a path
+        rng = np.random.default_rng([seed, index, attempt])
+        layout = trap_layouts.BUILDERS[family](rng)
+        doc = _turned({"obstacles": layout["obstacles"], "groups": layout["groups"]}, rng.uniform(-math.pi, math.pi))
+        doc = {"name": f"trap-{family}-{seed}", "description": f"random {family} layout (seed {seed})",
+               "world": {"dt": 0.03, "duration": layout["duration"], "seed": seed}, **doc}
+        if reachability.solvable(parse_scenario(doc, source=f"<trap {family} {seed}>"), PATH_CLEARANCE, cell=0.2):
+            return doc
+    raise RuntimeError(f"trap family {family!r} seed {seed}: no solvable layout in 50 draws")
+
+
 def document(family: str, seed: int) -> dict:
     """The scenario document (a dict in the file format) of one random trap."""
-    if family not in _BUILDERS:
+    if family not in FAMILIES:
         raise ValueError(f"unknown trap family {family!r}; known: {', '.join(FAMILIES)}")
+    if family in HARDER:
+        return _harder(family, seed)
     rng = np.random.default_rng([seed, FAMILIES.index(family)])
     walls, target_x, target_y = _BUILDERS[family](rng)
     heading = rng.uniform(-math.pi, math.pi)  # the whole layout is turned at random
