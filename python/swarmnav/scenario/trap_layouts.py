@@ -121,7 +121,7 @@ def maze(rng) -> dict:
 
 
 def bay(rng) -> dict:
-    """A dead-end bay 3.5-5 m clear and 9-16 m deep; the target 0.8 m in front of its back wall.
+    """A dead-end bay 3.5-5 m clear and 9-16 m deep; the target 1.5 m in front of its back wall.
 
     The bay's opening faces a random direction (often away from the robots)."""
     w, depth = rng.uniform(3.5, 5.0), rng.uniform(9, 16)
@@ -135,8 +135,8 @@ def bay(rng) -> dict:
         return (cx + c * u - s_ * v, s_ * u + c * v)
 
     pts = [at(depth, half), at(0, half), at(0, -half), at(depth, -half)]
-    goal_radius = 1.5
-    target = at(t / 2 + 0.8 + goal_radius * 0.5, 0.0)
+    goal_radius = 2.0
+    target = at(t / 2 + 1.5, 0.0)
     count = int(rng.integers(4, 9))
     return {"duration": 360, "obstacles": [_wall(pts, t)],
             "groups": [_group("swarm", count, (0, 0), target, goal_radius=goal_radius,

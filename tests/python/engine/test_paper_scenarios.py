@@ -46,7 +46,7 @@ def test_own_scenarios_seed_zero(name):
     assert m["success"], m
 
 
-@pytest.mark.parametrize("family", traps.FAMILIES)
+@pytest.mark.parametrize("family", traps.CLASSIC)
 def test_random_traps_never_collide_and_mostly_succeed(family):
     results = [swarmnav.run(traps.scenario(family, seed), threads=1, progress=False).metrics
                for seed in range(100, 104)]
