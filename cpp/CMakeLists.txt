@@ -19,6 +19,9 @@ add_library(swarmnav_control STATIC
   src/control/obstacle_behaviour.cpp
   src/control/priority.cpp
   src/control/paper_controller.cpp
+  src/control/sensed_map.cpp
+  src/control/escape_plan.cpp
+  src/control/make_way.cpp
 )
 target_include_directories(swarmnav_control PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(swarmnav_control PUBLIC Eigen3::Eigen)

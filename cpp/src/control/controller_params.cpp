@@ -135,6 +135,19 @@ std::vector<ParamInfo> makeRegistry() {
   r.push_back(number("escape_progress", "m", "an escape ends this much closer to the goal than it began",
                      &C::escape_progress));
   r.push_back(number("escape_timeout", "s", "an escape that gets no closer to the goal for this long flips the side", &C::escape_timeout, 1e-6));
+  r.push_back(number("map_cell", "m", "cell of the robot's own map of what its rays hit", &C::map_cell, 0.05, 10));
+  r.push_back(number("replan_interval", "s", "the way over the own map is planned again at least this often",
+                     &C::replan_interval, 0.03));
+  r.push_back(number("plan_margin", "m", "the way is searched in the box round the known cells, robot and goal grown by this",
+                     &C::plan_margin, 0.0, 100));
+  r.push_back(number("lookahead", "m", "steer at the farthest way point this far along the way that is in straight reach",
+                     &C::lookahead));
+  r.push_back(number("yield_lane", "m", "arrived robots clear a lane this wide each side of a coming robot's line to the goal",
+                     &C::yield_lane));
+  r.push_back(number("arrived_drift", "-", "arrived robots drift further in with this fraction of the target force (eq. 2)",
+                     &C::arrived_drift, 0.0, 100));
+  r.push_back(number("keep_right", "-", "against an oncoming robot ahead the heading bends right by atan(this)",
+                     &C::keep_right, 0.0, 100));
   addWeights(r, "too_close", &C::too_close);
   addWeights(r, "arrived", &C::arrived);
   addWeights(r, "trapped", &C::trapped);
@@ -151,6 +164,8 @@ std::vector<ParamInfo> makeRegistry() {
   r.push_back(flag("use_perpendicular", "F_perp on", &C::use_perpendicular));
   r.push_back(flag("use_gyroscopic", "F_g on", &C::use_gyroscopic));
   r.push_back(flag("use_priority", "priority system on (off: always the free weights)", &C::use_priority));
+  r.push_back(flag("use_sensed_map", "escape traps by the own sensed map (off: ray-ring wall following)",
+                   &C::use_sensed_map));
   return r;
 }
 
@@ -187,6 +202,7 @@ ControllerParams potentialFieldParams() {
   p.use_perpendicular = false;
   p.use_gyroscopic = false;
   p.use_priority = false;
+  p.use_sensed_map = false;
   return p;
 }
 

@@ -4,6 +4,8 @@
 
 #include "swarmnav/control/behaviours.hpp"
 #include "swarmnav/control/clustering.hpp"
+#include "swarmnav/control/escape_plan.hpp"
+#include "swarmnav/control/make_way.hpp"
 #include "swarmnav/control/obstacle_behaviour.hpp"
 #include "swarmnav/control/priority.hpp"
 
@@ -21,11 +23,27 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
 
   const Vec2 to_goal = p.target - p.position;
   const double goal_distance = to_goal.norm();
-  const Vec2 to_goal_unit = goal_distance > 0 ? Vec2(to_goal / goal_distance) : Vec2::Zero();
+  const bool mapped = c.use_sensed_map && c.use_priority;
+
+  // Where the target term aims: the goal, or (trapped) a point on the way by the own map.
+  Vec2 aim = p.target;
+  bool bent = false, follow_wall = memory.trapped && c.use_priority;
+  if (mapped) {
+    if (memory.plan.map.empty() && memory.plan.map.cell() != c.map_cell) memory.plan.map = SensedMap(c.map_cell);
+    recordHits(memory.plan, p);
+    if (memory.plan.planning) {
+      aim = steerPoint(memory.plan, p, memory.time, c);
+      bent = (aim - p.target).squaredNorm() > 1e-12;
+    }
+    follow_wall = memory.plan.planning && memory.plan.blocked;  // the map leaves no way: follow walls
+  }
+  const Vec2 to_aim = aim - p.position;
+  const Vec2 aim_unit = to_aim.norm() > 1e-9 ? Vec2(to_aim.normalized()) : Vec2::Zero();
+  if (bent && !p.obstacles.empty()) memory.avoid_side = chooseSide(p, aim_unit);
 
   EventInputs in;
   in.arrived = memory.arrived;
-  in.trapped = memory.trapped;
+  in.trapped = mapped ? bent || follow_wall : memory.trapped;
   in.near_goal = !memory.arrived && goal_distance <= p.goal_radius + c.near_goal_margin;
   in.nearest_obstacle = nearest;
   in.neighbours = static_cast<int>(p.neighbours.size);
@@ -36,13 +54,39 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
   Decision d;
   d.event = static_cast<int>(event);
   d.weights = {w.alpha, w.beta, w.gamma, w.delta};
-  if (c.use_target)
-    d.terms[int(Term::Target)] =
-        memory.arrived && c.use_priority
-            ? makeRoomForce(p.position, p.target, p.goal_radius + c.arrived_clearance, c.arrived_band, c.u_max)
-            : targetForce(p.position, p.target, c.u_max);                                          // eq. 2
-  if (c.use_group)
-    d.terms[int(Term::Group)] = groupForce(p.neighbours, c.group_phi, c.d_formation, c.c1, c.group_law);
+  if (c.use_target) {
+    if (memory.arrived && c.use_priority && mapped) {
+      // Arrived: step out of the lane of any robot farther out, and otherwise drift further in,
+      // so the goal fills from its centre and its rim stays free for those still coming.
+      const Vec2 aside = laneYield(p, c.yield_lane);
+      d.terms[int(Term::Target)] = c.u_max * clampNorm(aside, 1.0) + c.arrived_drift * targetForce(p.position, p.target, c.u_max);
+    } else if (memory.arrived && c.use_priority) {
+      d.terms[int(Term::Target)] =
+          makeRoomForce(p.position, p.target, p.goal_radius + c.arrived_clearance, c.arrived_band, c.u_max);
+    } else if (mapped) {
+      // eq. 2's magnitude, towards the aim; bent right when someone comes the other way.
+      // (Not near the goal: there the arrived robots move about, and they make way themselves.)
+      const Vec2 heading = in.near_goal ? aim_unit : keepRight(p, aim_unit, c.keep_right, c.yield_lane);
+      d.terms[int(Term::Target)] = targetForce(p.position, p.target, c.u_max).norm() * heading;
+    } else {
+      d.terms[int(Term::Target)] = targetForce(p.position, p.target, c.u_max);  // eq. 2
+    }
+  }
+  if (c.use_group) {
+    Span<NeighbourReading> group = p.neighbours;
+    if (mapped && (memory.arrived || in.near_goal) && event != Event::TooClose) {
+      // At the goal, robots inside the goal disc and deeper in than this one do not hold it out
+      // (they make way, and too_close still guards against contact): the goal fills from its centre.
+      thread_local std::vector<NeighbourReading> kept;
+      kept.clear();
+      for (const auto& nb : p.neighbours) {
+        const double dj = (p.position + nb.offset - p.target).norm();
+        if (!(dj < p.goal_radius && dj < goal_distance)) kept.push_back(nb);
+      }
+      group = Span<NeighbourReading>{kept.data(), kept.size()};
+    }
+    d.terms[int(Term::Group)] = groupForce(group, c.group_phi, c.d_formation, c.c1, c.group_law);
+  }
   if (c.use_obstacle && !p.obstacles.empty()) {
     thread_local std::vector<VirtualObstacle> virtuals;
     if (c.use_clustering) {
@@ -53,8 +97,7 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
       for (const auto& r : p.obstacles) virtuals.push_back({r.offset, r.offset, r.distance, 1});
     }
     d.clusters = static_cast<int>(virtuals.size());
-    const bool trapped = memory.trapped && c.use_priority;
-    d.terms[int(Term::Obstacle)] = obstacleForce(virtuals, p, memory.avoid_side, trapped, to_goal_unit, c).total();
+    d.terms[int(Term::Obstacle)] = obstacleForce(virtuals, p, memory.avoid_side, follow_wall, aim_unit, c).total();
   }
   d.terms[int(Term::Damping)] = p.velocity;
   d.force = w.alpha * d.terms[0] + w.beta * d.terms[1] + w.gamma * d.terms[2] - w.delta * d.terms[3];  // eq. 1

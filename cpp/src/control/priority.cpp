@@ -37,6 +37,17 @@ void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, 
     m.since_progress += dt;
   }
 
+  if (params.use_sensed_map) {
+    // Trapped is no progress towards the goal for trap_time (stopped, dithering or circling alike):
+    // from then on the robot steers by its own map, until it arrives.
+    const bool slow = m.time > params.speed_average_time && m.average_speed < params.trap_speed;
+    if (!m.arrived && (m.since_progress > params.trap_time || slow)) m.plan.planning = true;
+    if (m.arrived) m.plan.planning = false;
+    if (m.since_obstacle > params.side_memory_time) m.avoid_side = 0;
+    if (sees_obstacle && m.avoid_side == 0 && goal_distance > 0) m.avoid_side = chooseSide(p, to_goal / goal_distance);
+    return;
+  }
+
   const bool near_goal = goal_distance <= p.goal_radius + params.near_goal_margin;
   if (m.trapped) {
     // The flip timer runs only while the escape makes no headway towards the goal.

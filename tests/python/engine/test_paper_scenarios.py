@@ -46,6 +46,22 @@ def test_own_scenarios_seed_zero(name):
     assert m["success"], m
 
 
+@pytest.mark.parametrize("family", [f for f in traps.HARDER if f != "crowd"])
+def test_harder_traps_never_collide_and_succeed(family):
+    # Two layouts each (the 50-layout table is in docs/scenarios.md); every robot must arrive.
+    results = [swarmnav.run(traps.scenario(family, seed), threads=1, progress=False).metrics
+               for seed in range(100, 102)]
+    assert all(m["collisions"] == {"robot_robot": 0, "robot_obstacle": 0} for m in results), results
+    assert all(m["success"] for m in results), [(m["arrived"], m["robots"]) for m in results]
+
+
+@pytest.mark.slow
+def test_a_crowd_of_200_through_a_corridor_all_arrive():
+    m = swarmnav.run(traps.scenario("crowd", 100), threads=2, progress=False).metrics
+    assert m["collisions"] == {"robot_robot": 0, "robot_obstacle": 0}, m
+    assert m["robots"] >= 200 and m["success"], (m["arrived"], m["robots"])
+
+
 @pytest.mark.parametrize("family", traps.CLASSIC)
 def test_random_traps_never_collide_and_mostly_succeed(family):
     results = [swarmnav.run(traps.scenario(family, seed), threads=1, progress=False).metrics

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "swarmnav/control/escape_plan.hpp"
 #include "swarmnav/control/perception.hpp"
 
 namespace swarmnav {
@@ -23,6 +24,7 @@ struct RobotMemory {
   double escape_best = 0.0;       ///< closest to the goal during the current escape, m
   bool arrived = false;           ///< has been within its goal radius
   double time = 0.0;              ///< own clock, s
+  PlanMemory plan;                ///< own sensed map and the way out of traps
 };
 
 /// Force terms of eq. 1, in this order, for introspection.

@@ -56,11 +56,19 @@ struct ControllerParams {
   double trap_obstacle_distance = 3.0;  ///< only trapped with an obstacle this close, m
   double escape_progress = 1.0;         ///< the escape ends once this much closer than at its start, m
   double escape_timeout = 40.0;         ///< an escape that gets no closer for this long flips side, s
+  // Own sensed map and the way out of traps (docs/controller.md, "Escaping traps")
+  double map_cell = 0.5;                ///< cell of the robot's own map of what its rays hit, m
+  double replan_interval = 2.0;         ///< the way is planned again at least this often, s
+  double plan_margin = 10.0;            ///< the search box: known cells, robot and goal grown by this, m
+  double lookahead = 4.0;               ///< steer at the farthest way point this far along the way, m
+  double yield_lane = 2.5;              ///< arrived robots clear a lane this wide each side of a coming robot's line to the goal, m
+  double arrived_drift = 0.5;           ///< arrived robots' pull further in (a fraction of eq. 2)
+  double keep_right = 0.5;              ///< against an oncoming robot ahead, bend the heading right by atan(this)
   // Priority table (event → α, β, γ, δ)
   Weights too_close{0.3, 5.0, 3.0, 1.0};
-  Weights arrived{1.0, 1.0, 1.0, 2.0};
-  Weights trapped{0.15, 1.0, 2.0, 0.3};
-  Weights near_goal{2.5, 0.4, 1.0, 1.0};
+  Weights arrived{1.0, 0.1, 1.0, 2.0};
+  Weights trapped{1.0, 0.6, 1.5, 0.5};
+  Weights near_goal{2.5, 0.2, 1.0, 1.0};
   Weights obstacle_near{0.7, 1.0, 1.5, 0.5};
   Weights crowded{0.8, 1.5, 1.0, 1.0};
   Weights alone{1.0, 1.0, 1.0, 0.3};
@@ -68,6 +76,7 @@ struct ControllerParams {
   // Switches, for ablations and the classic baseline
   bool use_target = true, use_group = true, use_obstacle = true;
   bool use_clustering = true, use_perpendicular = true, use_gyroscopic = true, use_priority = true;
+  bool use_sensed_map = true;  ///< off: the earlier escape (ray-ring wall following, side flips)
 
   /// The table entry for an event.
   const Weights& weightsFor(Event e) const;

@@ -1,0 +1,55 @@
+#pragma once
+/// @file sensed_map.hpp
+/// A robot's own map of what its rays have hit (memory, SPEC section 3: nothing it did not sense),
+/// and the shortest way to its goal over that map with every unseen cell assumed free.
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "swarmnav/vec2.hpp"
+
+namespace swarmnav {
+
+/// Square cells `cell` metres wide. A cell that a ray hit is a wall cell; its 8 neighbours are
+/// closed too (a robot's centre does not go there, and gaps of up to two unseen cells in a
+/// sensed wall stay shut); cells two away cost extra (paths keep off walls).
+class SensedMap {
+ public:
+  static constexpr std::uint8_t kNear = 1, kClosed = 2, kWall = 3;
+
+  explicit SensedMap(double cell = 0.5) : cell_(cell) {}
+  double cell() const { return cell_; }
+  bool empty() const { return level_.empty(); }
+  /// Number of wall cells; grows whenever a ray hits a cell never hit before.
+  int wallCells() const { return walls_; }
+
+  /// Records a ray hit at `point` (world coordinates). @return true when the cell is new.
+  bool addHit(const Vec2& point);
+  /// 0 free or unseen, kNear, kClosed or kWall.
+  std::uint8_t level(const Vec2& point) const { return levelAt(cellOf(point.x()), cellOf(point.y())); }
+  /// True when no closed or wall cell lies on the straight segment a→b.
+  bool segmentOpen(const Vec2& a, const Vec2& b) const;
+  /// Shortest path of cell centres from `from` into the disc (goal, goal_radius), over the cells
+  /// that are not closed, unseen cells free, searched inside the box around the known cells, `from`
+  /// and `goal` grown by `margin` metres. The start cell may be closed (a robot next to a wall).
+  /// @return false when the known map leaves no way (then `path` is empty).
+  bool plan(const Vec2& from, const Vec2& goal, double goal_radius, double margin, std::vector<Vec2>& path) const;
+
+ private:
+  int cellOf(double v) const { return static_cast<int>(std::floor(v / cell_)); }
+  static std::int64_t key(int x, int y) {
+    return (static_cast<std::int64_t>(x) << 32) ^ static_cast<std::int64_t>(static_cast<std::uint32_t>(y));
+  }
+  std::uint8_t levelAt(int x, int y) const {
+    auto it = level_.find(key(x, y));
+    return it == level_.end() ? 0 : it->second;
+  }
+  void raise(int x, int y, std::uint8_t to);
+
+  double cell_;
+  std::unordered_map<std::int64_t, std::uint8_t> level_;  // only looked up, never iterated in order-dependent ways
+  int walls_ = 0;
+  int lo_x_ = 0, lo_y_ = 0, hi_x_ = -1, hi_y_ = -1;  // bounds of the known cells
+};
+
+}  // namespace swarmnav

@@ -1,0 +1,99 @@
+// The robot's own map and the way over it: expected values from the cell geometry by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "swarmnav/control/make_way.hpp"
+#include "swarmnav/control/sensed_map.hpp"
+
+namespace swarmnav {
+namespace {
+
+double pathLength(const std::vector<Vec2>& path) {
+  double l = 0;
+  for (std::size_t k = 1; k < path.size(); ++k) l += (path[k] - path[k - 1]).norm();
+  return l;
+}
+
+TEST(SensedMap, AHitClosesItsCellAndTheEightAround) {
+  SensedMap m(0.5);
+  EXPECT_TRUE(m.addHit(Vec2(1.1, 1.1)));   // cell (2, 2)
+  EXPECT_FALSE(m.addHit(Vec2(1.2, 1.4)));  // same cell: nothing new
+  EXPECT_EQ(m.wallCells(), 1);
+  EXPECT_EQ(m.level(Vec2(1.25, 1.25)), SensedMap::kWall);
+  EXPECT_EQ(m.level(Vec2(0.75, 1.75)), SensedMap::kClosed);  // cell (1, 3): a diagonal neighbour
+  EXPECT_EQ(m.level(Vec2(2.25, 1.25)), SensedMap::kNear);    // two cells off
+  EXPECT_EQ(m.level(Vec2(2.75, 1.25)), 0);                   // three cells off: untouched
+}
+
+TEST(SensedMap, StraightSegmentsAreOpenUntilTheyCrossAClosedCell) {
+  SensedMap m(0.5);
+  for (double y = -2; y <= 2; y += 0.25) m.addHit(Vec2(5.1, y));  // a wall at x = 5.1
+  EXPECT_FALSE(m.segmentOpen(Vec2(0, 0), Vec2(10, 0)));
+  EXPECT_TRUE(m.segmentOpen(Vec2(0, 4), Vec2(10, 4)));  // cell row 8; the closed ring ends at row 5
+  // Standing next to the wall (cell 9, inside its closed ring) the robot may still leave it.
+  EXPECT_EQ(m.level(Vec2(4.6, 0)), SensedMap::kClosed);
+  EXPECT_TRUE(m.segmentOpen(Vec2(4.6, 0), Vec2(0, 0)));
+  EXPECT_FALSE(m.segmentOpen(Vec2(4.6, 0), Vec2(10, 0)));
+}
+
+TEST(SensedMap, TheWayGoesRoundAKnownWallAndIsNoLongerThanTheShortestDetour) {
+  SensedMap m(0.5);
+  for (double y = -3; y <= 3; y += 0.2) m.addHit(Vec2(5.05, y));  // cells x = 10, y = -6..6
+  std::vector<Vec2> path;
+  ASSERT_TRUE(m.plan(Vec2(0.25, 0.25), Vec2(10.25, 0.25), 1.0, 5.0, path));
+  // Wall cells are rows −6..6 of column 10; the closed ring adds rows ±7, so cell centres on the
+  // way keep to |y| ≥ 4.25 or the columns beyond: round that corner, 2·√(5² + 4²) ≈ 12.8 m.
+  const double detour = 2 * std::hypot(5.0, 4.0);
+  EXPECT_GE(pathLength(path), detour - 1.0);
+  EXPECT_LE(pathLength(path), detour * 1.08 + 1.5);  // octile steps: at most 8 % longer, plus a cell each end
+  for (const Vec2& p : path) EXPECT_LT(m.level(p), SensedMap::kClosed);
+}
+
+TEST(SensedMap, AGoalInsideAClosedRingHasNoWay) {
+  SensedMap m(0.5);
+  for (int k = 0; k < 360; ++k) {
+    const double a = k * M_PI / 180;
+    m.addHit(Vec2(10 + 3 * std::cos(a), 3 * std::sin(a)));
+  }
+  std::vector<Vec2> path;
+  EXPECT_FALSE(m.plan(Vec2(0, 0), Vec2(10, 0), 1.0, 5.0, path));
+  EXPECT_TRUE(path.empty());
+}
+
+Perception at(const Vec2& q, const Vec2& target, const std::vector<NeighbourReading>& nbs) {
+  Perception p;
+  p.position = q;
+  p.target = target;
+  p.goal_radius = 2.0;
+  p.neighbours = Span<NeighbourReading>{nbs.data(), nbs.size()};
+  return p;
+}
+
+TEST(MakeWay, AnArrivedRobotInTheLaneOfOneComingStepsAsideAwayFromTheLine) {
+  // Target at the origin, goal radius 2; a robot coming from (8, 0); this one at (1.5, 0.5),
+  // 0.5 m off that robot's line and 6.5 m along it (its lane runs to 1 m inside the rim: 7 m).
+  std::vector<NeighbourReading> nbs(1);
+  nbs[0].offset = Vec2(6.5, -0.5);
+  nbs[0].distance = nbs[0].offset.norm();
+  const Vec2 aside = laneYield(at(Vec2(1.5, 0.5), Vec2(0, 0), nbs), 2.5);
+  EXPECT_NEAR(aside.x(), 0.0, 1e-12);
+  EXPECT_NEAR(aside.y(), 1.0 - 0.5 / 2.5, 1e-12);  // straight up, 1 − 0.5/2.5 strong
+  // A neighbour inside the goal disc (arrived, as far as this robot can tell): no yielding.
+  nbs[0].offset = Vec2(0.3, -1.0);  // at (1.8, −0.5), 1.87 m from the target
+  EXPECT_EQ(laneYield(at(Vec2(1.5, 0.5), Vec2(0, 0), nbs), 2.5), Vec2::Zero());
+}
+
+TEST(MakeWay, KeepRightBendsTheHeadingOnlyForAnOncomingRobotAhead) {
+  std::vector<NeighbourReading> nbs(1);
+  nbs[0].offset = Vec2(3, 0.2);
+  nbs[0].relative_velocity = Vec2(-1, 0);  // own velocity zero: it comes at 1 m/s
+  Perception p = at(Vec2(0, 0), Vec2(20, 0), nbs);
+  const Vec2 h = keepRight(p, Vec2(1, 0), 0.5, 2.5);
+  EXPECT_NEAR(std::atan2(h.y(), h.x()), -std::atan(0.5), 1e-12);  // right of +x is −y
+  nbs[0].relative_velocity = Vec2(1, 0);  // it goes the same way: keep the heading
+  EXPECT_EQ(keepRight(at(Vec2(0, 0), Vec2(20, 0), nbs), Vec2(1, 0), 0.5, 2.5), Vec2(1, 0));
+}
+
+}  // namespace
+}  // namespace swarmnav
