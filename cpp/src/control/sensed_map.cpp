@@ -74,8 +74,7 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   parent.assign(cells, -1);
   // Rasterise the known cells into the box (order-independent: each cell gets its own level).
   for (const auto& kv : level_) {
-    const int x = static_cast<int>(kv.first >> 32);
-    const int y = static_cast<int>(static_cast<std::int32_t>(kv.first & 0xffffffff));
+    const int x = keyX(kv.first), y = keyY(kv.first);
     if (x >= lx && x <= hx && y >= ly && y <= hy) grid[(y - ly) * w + (x - lx)] = kv.second;
   }
   const auto centre = [&](int i) { return Vec2((lx + i % w + 0.5) * cell_, (ly + i / w + 0.5) * cell_); };

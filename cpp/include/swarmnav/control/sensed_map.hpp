@@ -2,6 +2,7 @@
 /// @file sensed_map.hpp
 /// A robot's own map of what its rays have hit (memory, SPEC section 3: nothing it did not sense),
 /// and the shortest way to its goal over that map with every unseen cell assumed free.
+#include <cmath>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -37,9 +38,12 @@ class SensedMap {
 
  private:
   int cellOf(double v) const { return static_cast<int>(std::floor(v / cell_)); }
-  static std::int64_t key(int x, int y) {
-    return (static_cast<std::int64_t>(x) << 32) ^ static_cast<std::int64_t>(static_cast<std::uint32_t>(y));
+  // Both halves as unsigned 32-bit words (shifting a negative signed value is undefined).
+  static std::uint64_t key(int x, int y) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) | static_cast<std::uint32_t>(y);
   }
+  static int keyX(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32)); }
+  static int keyY(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffu)); }
   std::uint8_t levelAt(int x, int y) const {
     auto it = level_.find(key(x, y));
     return it == level_.end() ? 0 : it->second;
@@ -47,7 +51,7 @@ class SensedMap {
   void raise(int x, int y, std::uint8_t to);
 
   double cell_;
-  std::unordered_map<std::int64_t, std::uint8_t> level_;  // only looked up, never iterated in order-dependent ways
+  std::unordered_map<std::uint64_t, std::uint8_t> level_;  // only looked up, never iterated in order-dependent ways
   int walls_ = 0;
   int lo_x_ = 0, lo_y_ = 0, hi_x_ = -1, hi_y_ = -1;  // bounds of the known cells
 };
