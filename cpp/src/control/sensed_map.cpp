@@ -33,7 +33,8 @@ bool SensedMap::addHit(const Vec2& point) {
 
 bool SensedMap::segmentOpen(const Vec2& a, const Vec2& b) const {
   // Samples every quarter cell, so the segment cannot slip between two closed cells. A closed
-  // stretch at the very start (within two cells of a) is allowed: the robot may stand next to a wall.
+  // stretch at the very start (within two cells of a, no wall cell but a's own) is allowed: the
+  // robot may stand next to a wall, and may leave it, but not look through it.
   const double length = (b - a).norm();
   const int n = std::max(1, static_cast<int>(std::ceil(length / (0.25 * cell_))));
   int last_x = 1 << 30, last_y = 0;
@@ -44,10 +45,11 @@ bool SensedMap::segmentOpen(const Vec2& a, const Vec2& b) const {
     const int x = cellOf(p.x()), y = cellOf(p.y());
     if (x == last_x && y == last_y) continue;
     last_x = x, last_y = y;
-    if (levelAt(x, y) < kClosed) {
+    const std::uint8_t l = levelAt(x, y);
+    if (l < kClosed) {
       leaving = false;
-    } else if (!leaving || t * length > 2.0 * cell_) {
-      return false;
+    } else if (!leaving || t * length > 2.0 * cell_ || (l >= kWall && k > 0)) {
+      return false;  // a wall cell is passable only as the robot's own cell
     }
   }
   return true;

@@ -84,9 +84,11 @@ std::vector<Case> eventCases() {
       {"trapped", Event::Trapped,
        [](Sensed& s, RobotMemory& m) {
          s.hit(0, 1.0);
-         m.trapped = true;
+         m.trapped = true;  // the escape without a map
          m.trap_goal_distance = 50.0;
          m.avoid_side = +1;
+         m.plan.planning = true;  // with the map: a remembered wall across the way bends it
+         for (double y = -3; y <= 3; y += 0.25) m.plan.map.addHit(Vec2(1.0, y));
        }},
   };
 }
@@ -157,7 +159,8 @@ TEST(PaperController, WithoutPriorityAlwaysTheFreeRow) {
 
 // Eq. 1 with the terms worked out from their own functions.
 TEST(PaperController, ForceIsEquationOne) {
-  const ControllerParams c = distinctRows();
+  ControllerParams c = distinctRows();
+  c.use_sensed_map = false;  // eq. 2 as printed (the mapped target term is tested below)
   const PaperController ctrl(c);
   for (const auto& k : eventCases()) {
     SCOPED_TRACE(k.name);
@@ -238,6 +241,7 @@ TEST(PaperController, DecideAdvancesTheRobotsOwnMemory) {
 // pushes them away from the target (at most u_max, weaker farther out); just beyond it, nothing.
 TEST(PaperController, ArrivedRobotsMakeRoom) {
   ControllerParams c;
+  c.use_sensed_map = false;  // make-room belongs to the escape without a map
   c.arrived_clearance = 1.5;  // clear radius 2 + 1.5 = 3.5 m
   const PaperController ctrl(c);
   Sensed s;
@@ -257,6 +261,45 @@ TEST(PaperController, ArrivedRobotsMakeRoom) {
   }
   s.p.target = Vec2(-3.6, 0);  // just outside the clear radius
   EXPECT_NEAR(ctrl.decide(s.get(), m).terms[int(Term::Target)].norm(), 0.0, 1e-12);
+}
+
+// With the map, a trapped robot's target term keeps eq. 2's magnitude but turns along its way
+// round a remembered wall; the force is still eq. 1 of the decision's terms.
+TEST(PaperController, TrappedTargetTermAimsAlongTheWayWithEquationTwosMagnitude) {
+  const ControllerParams c;
+  const PaperController ctrl(c);
+  Sensed s;
+  RobotMemory m;
+  m.plan.planning = true;
+  for (double y = -3; y <= 6; y += 0.25) m.plan.map.addHit(Vec2(3.0, y));  // wall x = 3, y −3…6
+  const Decision d = ctrl.decide(s.get(), m);
+  EXPECT_EQ(d.event, int(Event::Trapped));
+  const Vec2 t = d.terms[int(Term::Target)];
+  EXPECT_NEAR(t.norm(), targetForce(s.p.position, s.p.target, c.u_max).norm(), 1e-12);
+  EXPECT_LT(t.y(), -1e-3);  // round the wall's nearer (lower) end, not straight at the goal
+  const auto& w = d.weights;
+  const Vec2 expected = w[0] * t + w[1] * d.terms[1] + w[2] * d.terms[2] - w[3] * d.terms[3];
+  EXPECT_NEAR((d.force - expected).norm(), 0.0, 1e-12);
+}
+
+// With the map, arrived robots drift further in while they block nobody, and step out of the lane
+// of a robot still coming.
+TEST(PaperController, ArrivedRobotsDriftInAndClearTheLane) {
+  const ControllerParams c;  // arrived_drift 0.5, yield_lane 2.5
+  const PaperController ctrl(c);
+  Sensed s;
+  s.p.target = Vec2(-1.5, 0);  // arrived, 1.5 m from the target
+  RobotMemory m;
+  Decision d = ctrl.decide(s.get(), m);
+  EXPECT_EQ(d.event, int(Event::Arrived));
+  EXPECT_NEAR((d.terms[int(Term::Target)] - c.arrived_drift * Vec2(-1.5, 0)).norm(), 0.0, 1e-12);
+  // A robot at (6, −0.5) comes in: this one is 0.1 m off its line to the target, 6.02 m along
+  // (the lane reaches 7.52 − 2 + 1 = 6.52 m).
+  s.neighbour(Vec2(6.0, -0.5));
+  d = ctrl.decide(s.get(), m);
+  const Vec2 aside = d.terms[int(Term::Target)] - c.arrived_drift * Vec2(-1.5, 0);
+  EXPECT_GT(aside.y(), 1.0);               // pushed away from that line (it passes below)
+  EXPECT_NEAR(aside.x(), aside.y() * 0.5 / 7.5, 0.05);  // perpendicular to the line, direction (−7.5, 0.5)
 }
 
 TEST(TargetController, TargetMinusDamping) {
@@ -457,6 +500,7 @@ TEST(Registry, PotentialFieldBaseline) {
   EXPECT_FALSE(pf.use_perpendicular);
   EXPECT_FALSE(pf.use_gyroscopic);
   EXPECT_FALSE(pf.use_priority);
+  EXPECT_FALSE(pf.use_sensed_map);
   // Attraction and repulsion stay.
   EXPECT_TRUE(pf.use_target);
   EXPECT_TRUE(pf.use_group);
@@ -464,7 +508,8 @@ TEST(Registry, PotentialFieldBaseline) {
   // Nothing else differs from the defaults.
   const auto defaults = snapshot(ControllerParams{});
   for (const auto& [name, value] : snapshot(pf))
-    if (name != "use_clustering" && name != "use_perpendicular" && name != "use_gyroscopic" && name != "use_priority") {
+    if (name != "use_clustering" && name != "use_perpendicular" && name != "use_gyroscopic" && name != "use_priority" &&
+        name != "use_sensed_map") {
       EXPECT_EQ(value, defaults.at(name)) << name;
     }
 }

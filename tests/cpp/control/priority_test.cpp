@@ -142,6 +142,7 @@ TEST(UpdateMemory, ClockAndSpeedAverage) {
 // call records the best goal distance; each later call adds 0.25 s: 17 more calls give 4.25 s > 4.
 TEST(UpdateMemory, TrappedAfterTrapTimeWithoutProgress) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   c.trap_speed = 0.0;  // only the no-progress rule
   Sensed s;
   s.hit(0, 1.0);
@@ -157,6 +158,7 @@ TEST(UpdateMemory, TrappedAfterTrapTimeWithoutProgress) {
 
 TEST(UpdateMemory, NoTrapWithoutAnObstacleOrNearTheGoal) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   c.trap_speed = 0.0;
   {
     Sensed s;  // no obstacle at all
@@ -185,6 +187,7 @@ TEST(UpdateMemory, NoTrapWithoutAnObstacleOrNearTheGoal) {
 // Progress resets the timer: moving 0.6 m closer every 3 s never lets 4 s pass without progress.
 TEST(UpdateMemory, ProgressResetsTheTrapTimer) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   c.trap_speed = 0.0;
   Sensed s;
   s.hit(0, 1.0);
@@ -200,6 +203,7 @@ TEST(UpdateMemory, ProgressResetsTheTrapTimer) {
 // crowd alone never traps, however long the robot stalls.
 TEST(UpdateMemory, NoTrapWhenTheWayToTheTargetIsOpen) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   Sensed s;
   s.hit(8, 1.0);
   RobotMemory m;
@@ -211,6 +215,7 @@ TEST(UpdateMemory, NoTrapWhenTheWayToTheTargetIsOpen) {
 // call 9 is the first with time 2.25 s > 2 s.
 TEST(UpdateMemory, TrappedWhenSlow) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   c.trap_time = 1e6;  // only the slow rule
   Sensed s;
   s.hit(0, 1.0);
@@ -226,6 +231,7 @@ TEST(UpdateMemory, TrappedWhenSlow) {
 // The escape ends once the robot is escape_progress (1 m) closer than where the trap began.
 TEST(UpdateMemory, EscapeEndsAfterEscapeProgress) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   Sensed s;
   s.hit(0, 1.0);
   RobotMemory m;
@@ -244,6 +250,7 @@ TEST(UpdateMemory, EscapeEndsAfterEscapeProgress) {
 // Bug2-style exit: no farther than where the trap began and the ray towards the target free.
 TEST(UpdateMemory, EscapeEndsWhenTheWayIsOpenAgain) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   RobotMemory m;
   m.trapped = true;
   m.trap_goal_distance = 20.0;
@@ -264,6 +271,7 @@ TEST(UpdateMemory, EscapeEndsWhenTheWayIsOpenAgain) {
 
 TEST(UpdateMemory, EscapeEndsWhenTheWallIsLost) {
   ControllerParams c;  // side_memory_time 2 s
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   Sensed none;
   RobotMemory m;
   m.trapped = true;
@@ -279,6 +287,7 @@ TEST(UpdateMemory, EscapeEndsWhenTheWallIsLost) {
 
 TEST(UpdateMemory, EscapeTimeoutFlipsTheSide) {
   ControllerParams c;
+  c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   c.escape_timeout = 1.0;
   Sensed s;
   s.hit(0, 1.0);
@@ -336,4 +345,38 @@ TEST(UpdateMemory, ArrivalIsLatched) {
   s.p.position = Vec2(0, 0);  // far away again
   updateMemory(m, s.get(), s.nearest(), c);
   EXPECT_TRUE(m.arrived);
+}
+
+// With the sensed map (the default), trapped is no progress alone: no obstacle in view and
+// near the goal too. 17 calls after the first add 4.25 s > trap_time (4 s).
+TEST(UpdateMemory, NoProgressStartsPlanningEvenWithoutObstacleAndNearTheGoal) {
+  ControllerParams c;
+  c.trap_speed = 0.0;  // only the no-progress rule
+  Sensed s;
+  s.p.target = Vec2(4, 0);  // within goal_radius + near_goal_margin
+  RobotMemory m;
+  for (int call = 1; call <= 17; ++call) {
+    updateMemory(m, s.get(), s.nearest(), c);
+    EXPECT_FALSE(m.plan.planning) << call;
+  }
+  updateMemory(m, s.get(), s.nearest(), c);
+  EXPECT_TRUE(m.plan.planning);
+  EXPECT_FALSE(m.trapped);  // the old escape stays off
+  // Arriving ends it.
+  s.p.target = Vec2(1, 0);
+  updateMemory(m, s.get(), s.nearest(), c);
+  EXPECT_TRUE(m.arrived);
+  EXPECT_FALSE(m.plan.planning);
+}
+
+TEST(UpdateMemory, ProgressKeepsPlanningOff) {
+  ControllerParams c;
+  c.trap_speed = 0.0;
+  Sensed s;
+  RobotMemory m;
+  for (int call = 0; call < 40; ++call) {  // 0.6 m closer each call: always progress
+    s.p.target = Vec2(50.0 - 0.6 * call, 0);
+    updateMemory(m, s.get(), s.nearest(), c);
+  }
+  EXPECT_FALSE(m.plan.planning);
 }
