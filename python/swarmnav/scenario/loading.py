@@ -13,7 +13,7 @@ from .overrides import apply_parsed, parse_overrides
 from .placement import place_robots
 from .robot_models import GroupActuation, GroupSensing, merged_section
 from .schema import ROBOT_KEYS, RobotTable, Scenario, blame_override, from_pydantic
-from .strict_yaml import StrictLoader, yaml_error_reason
+from .strict_yaml import MAX_DEPTH, YamlLimitError, load_yaml, too_deep, yaml_error_reason
 
 
 def load_scenario(path, overrides=()) -> Scenario:
@@ -34,7 +34,9 @@ def load_scenario(path, overrides=()) -> Scenario:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         raise ScenarioError(source, (), f"cannot read the scenario file: {reason}") from None
     try:
-        doc = yaml.load(text, Loader=StrictLoader)
+        doc = load_yaml(text)
+    except YamlLimitError as exc:
+        raise ScenarioError(source, exc.path, exc.reason) from None
     except yaml.YAMLError as exc:
         raise ScenarioError(source, (), yaml_error_reason(exc)) from None
     return parse_scenario(doc, source=source, overrides=overrides)
@@ -54,6 +56,9 @@ def parse_scenario(doc: dict, source: str = "<dict>", overrides=()) -> Scenario:
         raise ScenarioError(source, (), f"the top level must be a mapping of keys (name:, groups:, ...), got {got}")
     parsed = parse_overrides(overrides, source)
     doc = apply_parsed(doc, parsed, source)
+    deep = too_deep(doc)
+    if deep is not None:  # a document built in Python or read from JSON (YAML is measured when read)
+        raise ScenarioError(source, deep, f"nested more than {MAX_DEPTH} levels deep")
     overridden = [(path, text) for path, _, text in parsed]
     try:
         scenario = Scenario.model_validate(doc)

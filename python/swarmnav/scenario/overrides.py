@@ -8,7 +8,7 @@ from typing import Any
 import yaml
 
 from .errors import ScenarioError, format_path, show, type_word
-from .strict_yaml import StrictLoader, yaml_error_reason
+from .strict_yaml import MAX_DEPTH, YamlLimitError, load_yaml, yaml_error_reason
 
 _KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*|\d+")
 _PART = re.compile(r"^(?P<key>[^\[\]]+)?(?P<index>(\[\d+\])*)$")
@@ -46,10 +46,14 @@ def _split_override(override: Any, source: str) -> tuple[tuple, Any]:
             (),
             f"override {show(override)} must look like KEY.PATH=VALUE, e.g. world.seed=4 or groups[0].count=5",
         )
+    if len(path) > MAX_DEPTH:
+        raise ScenarioError(source, path[:MAX_DEPTH], f"override key path is more than {MAX_DEPTH} levels deep")
     if not raw.strip():
         raise ScenarioError(source, path, f"override {show(override)} gives no value after '='")
     try:
-        value = yaml.load(raw, Loader=StrictLoader)
+        value = load_yaml(raw)
+    except YamlLimitError as exc:
+        raise ScenarioError(source, path + exc.path, f"override {show(override)}: {exc.reason}") from None
     except yaml.YAMLError as exc:
         raise ScenarioError(source, path, f"override {show(override)}: {yaml_error_reason(exc)}") from None
     return path, value
