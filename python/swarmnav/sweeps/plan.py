@@ -61,6 +61,37 @@ def _overrides_for(entry: ScenarioEntry, spec: SweepSpec, layers: Sequence[tuple
     return out
 
 
+def _matches(key: str, path: tuple) -> bool:
+    """True when the spec's key path (``*`` for any index) is a prefix of a scenario key path."""
+    parts = key.split(".")
+    got = [str(p) for p in path]
+    return len(parts) <= len(got) and all(k in ("*", g) for k, g in zip(parts, got))
+
+
+def check_keys(spec: SweepSpec) -> None:
+    """Every override, variant and grid key must name a key of the scenario schema: each scenario
+    is read once per variant with them all applied (grid keys at their first value); an unknown
+    key is a SweepError at the spec's key, with the schema's "did you mean"."""
+    from ..scenario import ScenarioError, format_path, parse_scenario
+
+    first = {k: v[0] for k, v in spec.grid.items()}
+    for entry in spec.scenarios:
+        for variant, variant_overrides in spec.variants.items():
+            layers = [(("overrides",), spec.overrides), (("variants", variant), variant_overrides), (("grid",), first)]
+            overrides = _overrides_for(entry, spec, layers)
+            try:
+                parse_scenario(entry.doc, source=entry.source, overrides=overrides)
+            except ScenarioError as exc:
+                for path, reason in [(exc.path, exc.reason), *exc.also]:
+                    if not reason.startswith(("unknown key", "unknown controller parameter")):
+                        continue  # a bad value is that run's outcome, not a broken spec
+                    for section, mapping in layers:
+                        for key in mapping:
+                            if _matches(key, path):
+                                raise SweepError(spec.source, section + (key,),
+                                                 f"{entry.source}: {format_path(path)}: {reason}") from None
+
+
 def run_key(scenario: str, variant: str, point: dict, seed: int) -> str:
     """The journal key of a run: what makes it unique in a sweep."""
     return json.dumps({"scenario": scenario, "variant": variant, "grid": point, "seed": seed},

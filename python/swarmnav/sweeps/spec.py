@@ -1,9 +1,11 @@
 """The sweep spec: read a YAML file or a dict, validate it, and name every problem by its key path."""
 from __future__ import annotations
 
+import collections
 import difflib
 import glob
 import hashlib
+import math
 import os
 import re
 from pathlib import Path
@@ -12,12 +14,18 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError, ValidationInfo, field_validator, model_validator
 
-from ..scenario import ScenarioError, StrictLoader, parse_scenario, yaml_error_reason
+from ..scenario import ScenarioError, format_path, parse_scenario
+from ..scenario.strict_yaml import MAX_DEPTH, YamlLimitError, load_yaml, too_deep, yaml_error_reason
 from .errors import SweepError
 from .tables import KEY_COLUMNS, RESULT_COLUMNS
 
 SPEC_KEYS = ("name", "description", "scenarios", "exclude", "seeds", "overrides", "grid", "variants")
 DEFAULT_VARIANT = "default"
+#: A seed is a 64-bit signed integer in the tables and the engine.
+MAX_SEED = 2**63 - 1
+#: Runs in one plan (scenarios x variants x grid points x seeds): each planned run costs about
+#: a kilobyte before the first one starts.
+MAX_PLAN_RUNS = 200_000
 
 
 class ScenarioEntry(BaseModel):
@@ -80,6 +88,9 @@ def _seeds(value: Any, source: str) -> tuple:
     if isinstance(value, int):
         if value < 1:
             raise SweepError(source, where, f"must be at least 1 (got {value})")
+        if value > MAX_PLAN_RUNS:
+            raise SweepError(source, where, f"{value:,} seeds is more than the {MAX_PLAN_RUNS:,} runs a sweep may plan; "
+                                            "use fewer seeds or split the sweep")
         return tuple(range(value))
     if isinstance(value, list):
         if not value:
@@ -87,7 +98,12 @@ def _seeds(value: Any, source: str) -> tuple:
         for i, s in enumerate(value):
             if isinstance(s, bool) or not isinstance(s, int) or s < 0:
                 raise SweepError(source, where + (i,), f"a seed is an integer >= 0 (got {s!r})")
-        dupes = sorted({s for s in value if value.count(s) > 1})
+            if s > MAX_SEED:
+                raise SweepError(source, where + (i,), f"a seed must be < 2**63 = {MAX_SEED + 1:,} (got {s})")
+        if len(value) > MAX_PLAN_RUNS:
+            raise SweepError(source, where, f"{len(value):,} seeds is more than the {MAX_PLAN_RUNS:,} runs a sweep "
+                                            "may plan")
+        dupes = sorted({s for s, n in collections.Counter(value).items() if n > 1})
         if dupes:
             raise SweepError(source, where, f"seeds given twice: {', '.join(map(str, dupes))}")
         return tuple(value)
@@ -126,9 +142,11 @@ def _expand_paths(entries: Any, base: Path, source: str, key: str) -> list:
 def _read_scenario(path: Path, shown: str, source: str, where: tuple) -> ScenarioEntry:
     try:
         data = path.read_bytes()
-        doc = yaml.load(data.decode("utf-8"), Loader=StrictLoader)
+        doc = load_yaml(data.decode("utf-8"))
     except (OSError, UnicodeDecodeError) as exc:
         raise SweepError(source, where, f"cannot read {shown}: {exc}") from None
+    except YamlLimitError as exc:
+        raise SweepError(source, where, f"{shown}: {format_path(exc.path) + ': ' if exc.path else ''}{exc.reason}") from None
     except yaml.YAMLError as exc:
         raise SweepError(source, where, f"{shown}: {yaml_error_reason(exc)}") from None
     try:  # fail now, not once per run, when the file itself is broken
@@ -254,6 +272,17 @@ class SweepSpec(BaseModel):
                 raise SweepError(_context(info)[0], ("overrides", key), "is also a grid key; set it in one place")
         return self
 
+    @model_validator(mode="after")
+    def _plan_fits(self, info: ValidationInfo) -> "SweepSpec":
+        points = math.prod(len(v) for v in self.grid.values())
+        runs = len(self.scenarios) * len(self.variants) * len(self.seeds) * points
+        if runs > MAX_PLAN_RUNS:
+            raise SweepError(_context(info)[0], ("grid",) if self.grid else ("seeds",),
+                             f"the plan has {runs:,} runs ({len(self.scenarios)} scenarios x {len(self.variants)} "
+                             f"variants x {points:,} grid points x {len(self.seeds):,} seeds), more than the "
+                             f"{MAX_PLAN_RUNS:,} a sweep may have; use fewer grid values or seeds")
+        return self
+
 
 def _context(info: ValidationInfo) -> tuple[str, Path]:
     """(source, base folder) of the spec being validated."""
@@ -315,11 +344,17 @@ def parse_spec(doc: Any, source: str = "<spec>", base: str | os.PathLike = ".") 
     ((0, 1, 2), ['open-field'])
     """
     source = str(source)
+    deep = too_deep(doc)
+    if deep is not None:  # a spec built in Python (YAML is measured when read)
+        raise SweepError(source, deep, f"nested more than {MAX_DEPTH} levels deep")
     try:
         spec = SweepSpec.model_validate(doc, context={"source": source, "base": Path(base)})
     except ValidationError as exc:
         raise _as_sweep_error(exc, source) from None
     spec._source = source
+    from .plan import check_keys  # the plan builds the overrides the runs will get
+
+    check_keys(spec)
     return spec
 
 
@@ -331,7 +366,9 @@ def load_spec(path: str | os.PathLike) -> SweepSpec:
     except (OSError, UnicodeDecodeError) as exc:
         raise SweepError(source, (), f"cannot read the sweep spec: {getattr(exc, 'strerror', None) or exc}") from None
     try:
-        doc = yaml.load(text, Loader=StrictLoader)
+        doc = load_yaml(text)
+    except YamlLimitError as exc:
+        raise SweepError(source, exc.path, exc.reason) from None
     except yaml.YAMLError as exc:
         raise SweepError(source, (), yaml_error_reason(exc)) from None
     return parse_spec(doc, source=source, base=Path(source).parent)
