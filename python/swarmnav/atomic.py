@@ -5,17 +5,38 @@ A crash, Ctrl-C or a full disk never leaves a half-written output under the fina
 from __future__ import annotations
 
 import contextlib
+import errno
+import fcntl
 import json
 import os
 import tempfile
 from pathlib import Path
-from typing import IO, Any, Iterator
+from typing import IO, Any, Iterable, Iterator
 
 import numpy as np
 
 
 class OutputError(OSError):
     """An output could not be written (full disk, permissions, ...); nothing was left half-written."""
+
+
+def check_writable_dir(path: str | os.PathLike) -> None:
+    """OutputError now when ``path`` cannot become a folder of outputs (it or a folder above it is a
+    file, or nothing can be created where it would go). Creates nothing: a probe file is made in
+    the nearest existing folder and removed (permission bits alone do not tell: root ignores them)."""
+    p = Path(path)
+    existing = p
+    while not existing.exists() and existing.parent != existing:
+        existing = existing.parent
+    if not existing.is_dir():
+        what = "it is" if existing == p else f"{existing} is"
+        raise OutputError(errno.ENOTDIR, f"cannot write {p}: {what} a file, not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".swarmnav-probe.", dir=existing)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(exc.errno, f"cannot write {p}: {exc.strerror or exc}") from None
 
 
 @contextlib.contextmanager
@@ -49,10 +70,11 @@ _staging: list[list[tuple[str, Path]]] = []
 
 
 @contextlib.contextmanager
-def staged() -> Iterator[None]:
+def staged(remove: Iterable[Path] = ()) -> Iterator[None]:
     """Groups writes: every file is written to its temporary name first and all are renamed
     into place, in the order written, only once every one succeeded. A failure leaves the
-    previous files as they were (no mix of an old and a new run)."""
+    previous files as they were (no mix of an old and a new run). ``remove``: files that must
+    not survive beside the new ones (an older run's pictures), deleted just before the renames."""
     _staging.append([])
     try:
         yield
@@ -62,14 +84,46 @@ def staged() -> Iterator[None]:
                 os.unlink(tmp)
         raise
     pending = _staging.pop()
+    current: Path | None = None
     try:
-        for tmp, path in pending:
-            os.replace(tmp, path)
+        for current in remove:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(current)
+        for tmp, current in pending:
+            os.replace(tmp, current)
     except OSError as exc:
         for tmp, _ in pending:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(tmp)
-        raise OutputError(exc.errno, f"cannot write {exc.filename}: {exc.strerror or exc}") from exc
+        # the final name, never the temporary one
+        raise OutputError(exc.errno, f"cannot write {current}: {exc.strerror or exc}") from exc
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | os.PathLike, what: str = "run") -> Iterator[Path]:
+    """Holds an exclusive lock on ``folder`` (made if missing) for one writer: a second process
+    (or a second writer in this one) gets OutputError at once instead of mixing its files in.
+    The lock is the kernel's (flock on the folder itself): it dies with the process, so a
+    killed writer never leaves a stale lock. A folder made here and left empty is removed."""
+    path = Path(folder)
+    made = not path.exists()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError as exc:
+        raise OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from exc
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise OutputError(errno.EBUSY, f"{path}: another {what} is writing into this folder right now; "
+                                           "wait for it or choose another --out") from None
+        yield path
+    finally:
+        os.close(fd)
+        if made:
+            with contextlib.suppress(OSError):
+                path.rmdir()  # only when empty: the run failed before writing anything
 
 
 def _umask() -> int:

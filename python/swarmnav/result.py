@@ -17,6 +17,11 @@ from .scenario import Scenario, parse_scenario
 from .world import build_world
 
 TERM_NAMES = ("target", "group", "obstacle", "damping")
+#: Files the product writes into a run folder besides the run's own data: an older run's copies
+#: are removed when a new run is saved, so that a folder never shows one run's data with another
+#: run's pictures (other files in the folder are left alone).
+DERIVED_FILES = ("introspection.npz", "trajectories.png", "snapshots.png", "replay.html", "report.html",
+                 "animation.gif", "animation.mp4")
 
 
 @dataclasses.dataclass(eq=False)
@@ -60,7 +65,9 @@ class Result:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise atomic.OutputError(exc.errno, f"cannot write {out}: {exc.strerror or exc}") from exc
-        with atomic.staged():  # all files or none: never a new trajectory beside an old metrics.json
+        stale = [out / name for name in DERIVED_FILES
+                 if not (name == "introspection.npz" and self.introspection is not None) and (out / name).exists()]
+        with atomic.staged(remove=stale):  # all files or none: never a new trajectory beside an old metrics.json
             self._write(out)
         return out
 

@@ -146,9 +146,13 @@ def _no_constant(name):
 def read_npz(path: Path) -> dict:
     """Every array of an .npz file (no pickled objects), or RunFolderError if it is damaged."""
     try:
-        with np.load(path, allow_pickle=False) as z:
-            return {k: z[k] for k in z.files}
-    except (zipfile.BadZipFile, EOFError, ValueError, KeyError, zipfile.LargeZipFile) as exc:
+        with open(path, "rb") as f:  # closed even when np.load fails
+            z = np.load(f, allow_pickle=False)
+            if not hasattr(z, "files"):
+                raise ValueError("a single .npy array, not an .npz archive")
+            with z:
+                return {k: z[k] for k in z.files}
+    except (zipfile.BadZipFile, EOFError, ValueError, KeyError, TypeError, zipfile.LargeZipFile) as exc:
         raise RunFolderError(path, None, f"damaged (truncated or not an .npz archive: {_one_line(exc)})") from None
     except OSError as exc:
         raise RunFolderError(path, None, f"cannot read: {exc.strerror or _one_line(exc)}") from None

@@ -34,23 +34,26 @@ def cmd_validate(args) -> int:
 def run_one(scenario_path: str, out: Path, overrides: Sequence[str], *, threads: Optional[int],
             introspection: bool, plot: bool, quiet: bool) -> dict:
     """Runs one scenario into ``out``; on Ctrl-C writes the partial run, then re-raises."""
+    from ..atomic import check_writable_dir, folder_lock
     from ..engine import run
     from ..scenario import load_scenario
 
     s = load_scenario(scenario_path, overrides)
-    try:
-        result = run(s, threads=threads, introspection=introspection, progress=None if not quiet else False)
-    except KeyboardInterrupt as exc:
-        partial = getattr(exc, "result", None)
-        if partial is not None:
-            partial.save(out)
-            print(f"interrupted: partial run written to {out}", file=sys.stderr)
-        raise
-    result.save(out)
-    if plot:
-        from ..pictures.plot import save_trajectories
+    check_writable_dir(out)  # an --out that cannot be written is found now, not after the run
+    with folder_lock(out):  # one writer per run folder: a second run into it at once is refused
+        try:
+            result = run(s, threads=threads, introspection=introspection, progress=None if not quiet else False)
+        except KeyboardInterrupt as exc:
+            partial = getattr(exc, "result", None)
+            if partial is not None:
+                partial.save(out)
+                print(f"interrupted: partial run written to {out}", file=sys.stderr)
+            raise
+        result.save(out)  # removes an older run's pictures before the new files go in
+        if plot:
+            from ..pictures.plot import save_trajectories
 
-        save_trajectories(result, out / "trajectories.png")
+            save_trajectories(result, out / "trajectories.png")
     if not quiet:
         print(_summary_line(result.metrics))
     return result.metrics

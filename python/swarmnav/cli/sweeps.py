@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import argparse
 import shlex
+import socket
 import sys
+import threading
 from pathlib import Path
 from typing import Optional
 
@@ -38,18 +40,73 @@ def _seeds(text: str) -> int:
     return value
 
 
-def connect(address: str):
-    """A ``distributed.Client`` for an existing scheduler; UsageError when there is none to reach."""
+def connect(address: str, wait: float = 8.0):
+    """A ``distributed.Client`` for an existing scheduler; UsageError within a few seconds when
+    ``address`` is not a Dask scheduler (nothing listening, a web server, a silent port)."""
     try:
         import distributed
     except ImportError:
         raise UsageError("--scheduler needs Dask distributed: pip install 'swarmnav[dask]'") from None
-    if "://" not in address:
+    scheme, sep, rest = address.partition("://")
+    if not sep:
         raise UsageError(f"--scheduler takes an address like tcp://HOST:PORT (got {address!r})")
+    if scheme.lower() in ("http", "https"):
+        raise UsageError(f"--scheduler {address}: a web address (the dashboard?); a Dask scheduler's address "
+                         "looks like tcp://HOST:8786")
+    if scheme.lower() not in ("tcp", "tls", "ws", "wss", "ucx", "inproc"):
+        raise UsageError(f"--scheduler {address}: unknown protocol {scheme!r}; use tcp://HOST:PORT")
+    if scheme.lower() in ("tcp", "tls"):
+        _probe(address, rest)
+    box: dict = {}
+
+    def make():
+        try:
+            box["client"] = distributed.Client(address, timeout=f"{wait:g}s", set_as_default=False)
+        except BaseException as exc:  # reported below as one line
+            box["error"] = exc
+
+    t = threading.Thread(target=make, name="swarmnav-connect", daemon=True)
+    t.start()
+    t.join(wait + 2.0)
+    if "client" in box:
+        return box["client"]
+    if "error" in box:
+        reason = " ".join(str(box["error"]).split())[:200] or type(box["error"]).__name__
+        raise UsageError(f"cannot reach the Dask scheduler at {address}: {reason}")
+    raise UsageError(f"no Dask scheduler answered at {address} within {wait + 2:g} s (is it a Dask scheduler?)")
+
+
+def _probe(address: str, rest: str) -> None:
+    """Fails fast (one line) when nothing listens at HOST:PORT."""
+    host, _, port = rest.rstrip("/").rpartition(":")
+    host = host.strip("[]") or "127.0.0.1"
+    if not port.isdigit() or not 0 < int(port) < 65536:
+        raise UsageError(f"--scheduler {address}: needs a port, like tcp://{host or 'HOST'}:8786")
     try:
-        return distributed.Client(address, timeout="10s", set_as_default=False)
-    except (OSError, TimeoutError) as exc:
-        raise UsageError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        conn = socket.create_connection((host, int(port)), timeout=3.0)
+    except OSError as exc:
+        raise UsageError(f"cannot reach the Dask scheduler at {address}: {exc.strerror or exc}") from None
+    if address.lower().startswith("tls://"):
+        conn.close()  # TLS: the client speaks first; the Client's own timeout decides
+        return
+    # A Dask scheduler greets every connection at once with its handshake (msgpack frames naming
+    # compression and pickle-protocol); a web server or any other service waits for the client.
+    got = b""
+    try:
+        conn.settimeout(3.0)
+        while len(got) < 512 and b"pickle-protocol" not in got:
+            chunk = conn.recv(512)
+            if not chunk:
+                break
+            got += chunk
+    except OSError:
+        pass
+    finally:
+        conn.close()
+    if b"compression" not in got and b"pickle-protocol" not in got:
+        what = "sends nothing" if not got else f"answers {got[:16]!r}"
+        raise UsageError(f"--scheduler {address}: the port accepts connections but {what}: "
+                         "not a Dask scheduler (its address is tcp://HOST:8786 by default)")
 
 
 def _executor(args) -> tuple:
@@ -77,7 +134,10 @@ def _resume_hint(argv: list) -> str:
 def cmd_sweep(args) -> int:
     from ..sweeps import SweepAborted, SweepInterrupted, load_spec, run_sweep
 
+    from ..atomic import check_writable_dir
+
     spec = load_spec(args.spec)
+    check_writable_dir(args.out)  # now, not after the runs
     client, where = _executor(args)
     argv = ["sweep", args.spec, "--out", args.out] + _executor_argv(args)
     runs = len(spec.scenarios) * len(spec.variants) * len(spec.seeds)

@@ -34,7 +34,8 @@ def _pool_context():
 
 def _new_pool(workers: int) -> cf.ProcessPoolExecutor:
     """A started pool; SweepAborted when worker processes cannot start at all (then no run is to blame)."""
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context(), initializer=worker_init)
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context(), initializer=worker_init,
+                                  initargs=(os.getpid(),))  # workers end when this process does
     try:
         pool.submit(_ping).result(timeout=300)
     except (cf.process.BrokenProcessPool, cf.TimeoutError) as exc:

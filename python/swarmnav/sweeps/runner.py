@@ -130,78 +130,79 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
     out = Path(out)
     runs = plan(spec)
     by_key = {r.key: r for r in runs}
-    journal_path = out / JOURNAL
-    if journal_path.is_file() and journal_path.stat().st_size and not resume:
-        raise SweepError(str(out), (), f"already holds a sweep ({JOURNAL}); resume it with --resume "
-                                       "(resume=True) or choose a new output folder")
-    if resume:
-        _check_resume(out, spec)
-    out.mkdir(parents=True, exist_ok=True)
-    finished = read_journal(journal_path, repair=True)
-    initial = len(finished)
-    stale = sum(1 for k in finished if k not in by_key)
-    atomic.write_json(out / MANIFEST, _manifest(spec))
-    todo = [r for r in runs if r.key not in finished]
-    reused = len(runs) - len(todo)
-    if resume and (reused or stale):
-        say(f"resuming: {reused} of {len(runs)} runs already done"
-            + (f"; {stale} journal rows are not in this spec (kept in {JOURNAL}, left out of the tables)" if stale else ""))
+    # One sweep per folder at a time: a second one into it would run every run again beside the first.
+    with atomic.folder_lock(out, what="sweep"):
+        journal_path = out / JOURNAL
+        if journal_path.is_file() and journal_path.stat().st_size and not resume:
+            raise SweepError(str(out), (), f"already holds a sweep ({JOURNAL}); resume it with --resume "
+                                           "(resume=True) or choose a new output folder")
+        if resume:
+            _check_resume(out, spec)
+        finished = read_journal(journal_path, repair=True)
+        initial = len(finished)
+        stale = sum(1 for k in finished if k not in by_key)
+        atomic.write_json(out / MANIFEST, _manifest(spec))
+        todo = [r for r in runs if r.key not in finished]
+        reused = len(runs) - len(todo)
+        if resume and (reused or stale):
+            say(f"resuming: {reused} of {len(runs)} runs already done"
+                + (f"; {stale} journal rows are not in this spec (kept in {JOURNAL}, left out of the tables)" if stale else ""))
 
-    bar = None
-    if progress is not False:
-        from tqdm import tqdm
+        bar = None
+        if progress is not False:
+            from tqdm import tqdm
 
-        bar = tqdm(total=len(runs), initial=reused, unit="run", desc=spec.name, dynamic_ncols=True,
-                   smoothing=0.05, disable=None if progress is None else False)
-    counts = collections.Counter(r.get("status") for k, r in finished.items() if k in by_key)
-    journal = Journal(journal_path).open()
-    engine_time = [0.0]
-    # The tables need pandas and pyarrow at the end: import them while the runs go.
-    importer = threading.Thread(target=_import_table_modules, name="swarmnav-sweep-imports", daemon=True)
-    pool_size = None if client is not None else (workers if workers is not None else default_workers())
-    if executor is None:
-        executor = executor_for(pool_size, client, _fn)
+            bar = tqdm(total=len(runs), initial=reused, unit="run", desc=spec.name, dynamic_ncols=True,
+                       smoothing=0.05, disable=None if progress is None else False)
+        counts = collections.Counter(r.get("status") for k, r in finished.items() if k in by_key)
+        journal = Journal(journal_path).open()
+        engine_time = [0.0]
+        # The tables need pandas and pyarrow at the end: import them while the runs go.
+        importer = threading.Thread(target=_import_table_modules, name="swarmnav-sweep-imports", daemon=True)
+        pool_size = None if client is not None else (workers if workers is not None else default_workers())
+        if executor is None:
+            executor = executor_for(pool_size, client, _fn)
 
-    def emit(task: dict, result: dict) -> None:
-        run_ = by_key[task["key"]]
-        if run_.key in finished:  # cannot happen with one emit per future; never write a key twice
-            return
-        row = journal_row(run_, result)
-        journal.append(row)
-        finished[run_.key] = row
-        counts[row["status"]] += 1
-        engine_time[0] += row.get("wall_time") or 0.0
-        if not importer.is_alive() and not importer.ident:  # once the workers are busy, not before
-            importer.start()
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix_str(", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s]), refresh=False)
-
-    started = time.perf_counter()
-    interrupted = False
-    tasks = [r.task for r in todo]
-    # The handler stays in place while the tables are written: a Ctrl-C then only sets the flag.
-    with Stop(lambda msg: (bar.write(msg, file=sys.stderr) if bar is not None else say(msg))) as stop:
-        try:
-            executor.run(tasks, emit, stop)
-        except KeyboardInterrupt:  # the second Ctrl-C: runs in flight are dropped
-            stop.requested = True
-        finally:
-            journal.close()
+        def emit(task: dict, result: dict) -> None:
+            run_ = by_key[task["key"]]
+            if run_.key in finished:  # cannot happen with one emit per future; never write a key twice
+                return
+            row = journal_row(run_, result)
+            journal.append(row)
+            finished[run_.key] = row
+            counts[row["status"]] += 1
+            engine_time[0] += row.get("wall_time") or 0.0
+            if not importer.is_alive() and not importer.ident:  # once the workers are busy, not before
+                importer.start()
             if bar is not None:
-                bar.close()
-            rows = [_row_from_journal(finished[r.key], r) for r in runs if r.key in finished]
-            df, summary = write_outputs(out, rows, list(spec.grid))
-        interrupted = stop.requested
-    outcome = Outcome(table=df, summary=summary, planned=len(runs), ran=len(finished) - initial,
-                      reused=reused, stale=stale, elapsed=time.perf_counter() - started, interrupted=interrupted,
-                      engines=tuple(sorted({r.get("engine") for r in rows if r.get("engine")})),
-                      engine_time=engine_time[0], workers=max(1, pool_size) if pool_size is not None else None)
-    if interrupted:
-        exc = SweepInterrupted(f"interrupted: {len(rows)} of {len(runs)} runs recorded in {out}")
-        exc.outcome = outcome
-        raise exc
-    return outcome
+                bar.update(1)
+                bar.set_postfix_str(", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s]), refresh=False)
+
+        started = time.perf_counter()
+        interrupted = False
+        tasks = [r.task for r in todo]
+        # The handler stays in place while the tables are written: a Ctrl-C then only sets the flag.
+        with Stop(lambda msg: (bar.write(msg, file=sys.stderr) if bar is not None else say(msg))) as stop:
+            try:
+                executor.run(tasks, emit, stop)
+            except KeyboardInterrupt:  # the second Ctrl-C: runs in flight are dropped
+                stop.requested = True
+            finally:
+                journal.close()
+                if bar is not None:
+                    bar.close()
+                rows = [_row_from_journal(finished[r.key], r) for r in runs if r.key in finished]
+                df, summary = write_outputs(out, rows, list(spec.grid))
+            interrupted = stop.requested
+        outcome = Outcome(table=df, summary=summary, planned=len(runs), ran=len(finished) - initial,
+                          reused=reused, stale=stale, elapsed=time.perf_counter() - started, interrupted=interrupted,
+                          engines=tuple(sorted({r.get("engine") for r in rows if r.get("engine")})),
+                          engine_time=engine_time[0], workers=max(1, pool_size) if pool_size is not None else None)
+        if interrupted:
+            exc = SweepInterrupted(f"interrupted: {len(rows)} of {len(runs)} runs recorded in {out}")
+            exc.outcome = outcome
+            raise exc
+        return outcome
 
 
 def journal_row(run_: Run, result: dict) -> dict:

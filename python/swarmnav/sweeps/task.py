@@ -1,6 +1,7 @@
 """One run of a sweep, as a worker runs it: never raises for a bad run, reports its status."""
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
@@ -69,6 +70,40 @@ def crashed(task: dict, why: str) -> dict:
     return {"key": task["key"], "status": "error", "message": why, "worker": "", "engine": "", "task_time": None}
 
 
-def worker_init() -> None:
+def worker_init(sweep_pid: int | None = None) -> None:
     # Ctrl-C in a terminal reaches the whole process group; only the parent decides what to do.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sweep_pid is not None:
+        follow_parent(sweep_pid)
+
+
+def follow_parent(sweep_pid: int, every: float = 0.5) -> None:
+    """A worker ends when the sweep that started it is gone (kill -9 included): the kernel kills
+    it with its direct parent (PR_SET_PDEATHSIG; the forkserver when there is one), and a watch
+    thread ends it when the sweep's process itself no longer exists."""
+    import ctypes
+    import threading
+    import time
+
+    with contextlib.suppress(Exception):  # Linux only; elsewhere the watch thread alone
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    if os.getppid() == 1:  # the parent died before the line above
+        os._exit(1)
+
+    def gone() -> bool:
+        try:
+            os.kill(sweep_pid, 0)
+        except (ProcessLookupError, PermissionError):  # PermissionError: the pid now is someone else's
+            return True
+        try:  # a killed sweep stays a zombie until its own parent reaps it: that is gone too
+            return open(f"/proc/{sweep_pid}/stat").read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+        except OSError:
+            return False
+
+    def watch():
+        while True:
+            time.sleep(every)
+            if gone():
+                os._exit(1)
+
+    threading.Thread(target=watch, name="swarmnav-follow-parent", daemon=True).start()

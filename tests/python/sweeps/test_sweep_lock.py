@@ -1,0 +1,98 @@
+"""Two sweeps into one --out at once: the second is refused (one line) and the first goes on;
+after kill -9 of a sweep, its worker processes (and the forkserver) end within seconds."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from support.long_run import LONG_RUN
+
+pytest.importorskip("pandas")
+
+
+def _spec(tmp_path: Path, seeds: int) -> Path:
+    (tmp_path / "long.yaml").write_text(LONG_RUN)
+    (tmp_path / "s.yaml").write_text(f"scenarios: [long.yaml]\nseeds: {seeds}\n")
+    return tmp_path / "s.yaml"
+
+
+def _descendants(pid: int) -> set:
+    """Every live process below ``pid`` (from /proc)."""
+    parents = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if fields[0] != "Z":
+                parents[int(entry)] = int(fields[1])
+    out, frontier = set(), {pid}
+    while frontier:
+        frontier = {p for p, pp in parents.items() if pp in frontier} - out
+        out |= frontier
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def _start(spec: Path, out: Path, workers: int) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "swarmnav", "sweep", str(spec), "--out", str(out),
+                             "--workers", str(workers), "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+
+
+def _wait(cond, timeout: float, what: str):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        got = cond()
+        if got:
+            return got
+        time.sleep(0.2)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def test_a_second_sweep_into_the_same_out_is_refused(tmp_path):
+    spec, out = _spec(tmp_path, 2), tmp_path / "out"
+    first = _start(spec, out, 1)
+    try:
+        _wait(lambda: (out / "sweep.json").exists(), 120, "the first sweep")
+        second = subprocess.run([sys.executable, "-m", "swarmnav", "sweep", str(spec), "--out", str(out), "--workers",
+                                 "1", "--resume", "--quiet"], capture_output=True, text=True, timeout=120)
+        assert second.returncode == 1, second.stderr
+        assert "another sweep is writing into this folder" in second.stderr
+        assert len(second.stderr.strip().splitlines()) == 1
+        assert first.poll() is None
+    finally:
+        os.killpg(first.pid, signal.SIGKILL)
+        first.communicate()
+
+
+def test_workers_end_when_the_sweep_is_killed(tmp_path):
+    spec, out = _spec(tmp_path, 4), tmp_path / "out"
+    sweep = _start(spec, out, 2)
+    kids: set = set()
+    try:
+        kids = _wait(lambda: (lambda d: d if len(d) >= 3 else None)(_descendants(sweep.pid)), 180,
+                     "the forkserver and two workers")
+        time.sleep(1.0)
+        kids = _descendants(sweep.pid) | kids
+        sweep.send_signal(signal.SIGKILL)  # the sweep only: its workers must notice by themselves
+        _wait(lambda: not any(_alive(p) for p in kids), 30, f"workers {sorted(p for p in kids if _alive(p))} to end")
+        sweep.communicate(timeout=30)
+    finally:
+        for p in kids:
+            if _alive(p):
+                os.kill(p, signal.SIGKILL)
