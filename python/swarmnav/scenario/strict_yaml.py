@@ -17,6 +17,7 @@ keys, as YAML intends).
 from __future__ import annotations
 
 import typing
+from typing import Any
 
 import yaml
 
@@ -24,7 +25,7 @@ MAX_YAML_BYTES = 8 * 1024 * 1024
 MAX_DEPTH = 64
 MAX_VALUES = 2_000_000
 
-_Parser = getattr(yaml, "CSafeLoader", None) or yaml.SafeLoader
+_Parser: Any = getattr(yaml, "CSafeLoader", None) or yaml.SafeLoader
 C_LOADER = _Parser is not yaml.SafeLoader
 
 
@@ -160,7 +161,7 @@ def yaml_error_reason(exc: yaml.YAMLError) -> str:
 def too_deep(doc, max_depth: int = MAX_DEPTH):
     """The key path of the first container nested deeper than ``max_depth`` in a document built
     in Python or read from JSON (None when it is within the limit). Iterative: never recurses."""
-    stack = [(doc, ())]
+    stack: list[tuple[Any, tuple]] = [(doc, ())]
     while stack:
         value, path = stack.pop()
         if isinstance(value, dict):
