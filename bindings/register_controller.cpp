@@ -6,6 +6,7 @@
 
 #include "swarmnav/control/behaviours.hpp"
 #include "swarmnav/control/controller_params.hpp"
+#include "swarmnav/control/method_kinds.hpp"
 #include "swarmnav/control/paper_controller.hpp"
 #include "swarmnav/control/target_controller.hpp"
 
@@ -34,9 +35,9 @@ const ParamInfo& info(const std::string& name) {
   throw std::invalid_argument("controller." + name + ": unknown controller parameter");
 }
 
-/// Builds parameters from a kind preset and a {name: value} mapping (bools, floats, choice names).
-ControllerParams buildParams(const std::string& kind, const py::dict& values) {
-  ControllerParams params = kind == "potential_field" ? potentialFieldParams() : ControllerParams{};
+/// The paper controller's parameters from a {name: value} mapping (bools, floats, choice names).
+ControllerParams buildParams(const py::dict& values) {
+  ControllerParams params{};
   for (auto item : values) {
     const std::string name = py::str(item.first);
     const ParamInfo& p = info(name);
@@ -66,6 +67,54 @@ ControllerParams buildParams(const std::string& kind, const py::dict& values) {
   return params;
 }
 
+const char* typeName(MethodParameter::Type t) {
+  switch (t) {
+    case MethodParameter::Bool: return "bool";
+    case MethodParameter::Choice: return "choice";
+    case MethodParameter::Int: return "int";
+    default: return "float";
+  }
+}
+
+/// A method kind's {name: value} mapping as (name, number) pairs: bools 0/1, choices by index.
+std::vector<std::pair<std::string, double>> methodValues(const std::string& kind, const py::dict& values) {
+  const auto& table = methodParameters(kind);
+  std::vector<std::pair<std::string, double>> out;
+  for (auto item : values) {
+    const std::string name = py::str(item.first);
+    py::handle v = item.second;
+    const MethodParameter* p = nullptr;
+    for (const auto& row : table)
+      if (row.name == name) p = &row;
+    if (!p) throw std::invalid_argument("controller." + name + ": unknown parameter of controller kind " + kind);
+    double x = 0.0;
+    if (p->type == MethodParameter::Choice) {
+      if (!py::isinstance<py::str>(v))
+        throw std::invalid_argument("controller." + name + ": must be one of the names listed for it");
+      const std::string s = py::str(v);
+      auto it = std::find(p->choices.begin(), p->choices.end(), s);
+      if (it == p->choices.end()) throw std::invalid_argument("controller." + name + ": '" + s + "' is not a choice");
+      x = static_cast<double>(it - p->choices.begin());
+    } else if (p->type == MethodParameter::Bool) {
+      if (!py::isinstance<py::bool_>(v)) throw std::invalid_argument("controller." + name + ": must be true or false");
+      x = v.cast<bool>() ? 1.0 : 0.0;
+    } else {
+      if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+        throw std::invalid_argument("controller." + name + ": must be a number");
+      x = v.cast<double>();
+    }
+    out.emplace_back(name, x);
+  }
+  return out;
+}
+
+py::object methodDefault(const MethodParameter& p) {
+  if (p.type == MethodParameter::Bool) return py::bool_(p.default_value != 0.0);
+  if (p.type == MethodParameter::Choice) return py::str(p.choices.at(static_cast<std::size_t>(p.default_value)));
+  if (p.type == MethodParameter::Int) return py::int_(static_cast<long>(p.default_value));
+  return py::float_(p.default_value);
+}
+
 }  // namespace
 
 void register_controller(py::module_& m) {
@@ -78,18 +127,48 @@ void register_controller(py::module_& m) {
             if (!values.empty()) throw std::invalid_argument("controller: target_only takes no parameters");
             return std::make_shared<TargetController>();
           }
-          if (kind != "paper" && kind != "potential_field")
-            throw std::invalid_argument("controller.kind: '" + kind +
-                                        "' is not one of paper, potential_field, target_only");
-          return std::make_shared<PaperController>(buildParams(kind, values));
+          if (isMethodKind(kind)) return makeMethodController(kind, methodValues(kind, values));
+          if (kind != "paper") {
+            std::string all = "paper, target_only";
+            for (const auto& k : methodKinds()) all += ", " + k;
+            throw std::invalid_argument("controller.kind: '" + kind + "' is not one of " + all);
+          }
+          return std::make_shared<PaperController>(buildParams(values));
         },
         py::arg("kind") = "paper", py::arg("params") = py::dict(),
-        "Makes a controller: kind 'paper' (default), 'potential_field' (classic baseline) or 'target_only'.");
+        "Makes a controller: kind 'paper' (default), 'target_only', or a comparison method "
+        "(orca, social_force, bug2, potential_field).");
+
+  m.def("controller_kinds",
+        []() {
+          std::vector<std::string> kinds = {"paper"};
+          for (const auto& k : methodKinds()) kinds.push_back(k);
+          kinds.push_back("target_only");
+          return kinds;
+        },
+        "Every controller kind, the default first.");
 
   m.def("controller_parameters",
         [](const std::string& kind) {
-          const ControllerParams defaults = kind == "potential_field" ? potentialFieldParams() : ControllerParams{};
           py::list out;
+          if (kind == "target_only") return out;
+          if (isMethodKind(kind)) {
+            for (const auto& p : methodParameters(kind)) {
+              py::dict d;
+              d["name"] = p.name;
+              d["kind"] = typeName(p.type);
+              d["default"] = methodDefault(p);
+              d["unit"] = p.unit;
+              d["choices"] = p.choices;
+              d["min"] = p.min;
+              d["max"] = p.max;
+              d["description"] = p.description;
+              out.append(d);
+            }
+            return out;
+          }
+          if (kind != "paper") throw std::invalid_argument("controller.kind: '" + kind + "' is not a controller kind");
+          const ControllerParams defaults{};
           for (const auto& p : controllerParameters()) {
             py::dict d;
             d["name"] = p.name;

@@ -22,6 +22,16 @@ add_library(swarmnav_control STATIC
   src/control/sensed_map.cpp
   src/control/escape_plan.cpp
   src/control/make_way.cpp
+  src/control/ray_obstacles.cpp
+  src/control/orca.cpp
+  src/control/social_force.cpp
+  src/control/potential_field.cpp
+  src/control/bug.cpp
+  src/control/method_kinds.cpp
+  src/control/orca_controller.cpp
+  src/control/social_force_controller.cpp
+  src/control/potential_field_controller.cpp
+  src/control/bug_controller.cpp
 )
 target_include_directories(swarmnav_control PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(swarmnav_control PUBLIC Eigen3::Eigen)

@@ -24,6 +24,7 @@
 #include "swarmnav/control/paper_controller.hpp"
 #include "swarmnav/control/target_controller.hpp"
 #include "engine/world.hpp"
+#include "swarmnav/control/method_kinds.hpp"
 
 namespace {
 
@@ -52,7 +53,7 @@ struct Options {
   bool json = false;
   bool hash = false;
   bool introspection = false;
-  bool target_only = false;  // --controller target: the target-only baseline (collides freely)
+  std::string controller = "paper";  // --controller KIND: paper, target, or a comparison method kind
   bool converge = false;     // --converge: the target at the crowd's centre instead of far ahead
 };
 
@@ -60,7 +61,7 @@ const char* kUsage =
     "usage: swarm_bench [--robots N] [--steps S] [--threads T] [--rays R] [--spacing M]\n"
     "                   [--obstacle-density D] [--seed K] [--warmup W] [--ahead A]\n"
     "                   [--record K] [--float32] [--no-bodies] [--hash] [--json] [--introspection]\n"
-    "                   [--controller paper|target]\n"
+    "                   [--controller paper|target|orca|social_force|bug2|potential_field]\n"
     "  --robots N            robots on a jittered square grid (default 10000, >= 1)\n"
     "  --steps S             timed steps (default 100, >= 1)\n"
     "  --threads T           worker threads, 0 = all cores (default 1)\n"
@@ -76,8 +77,9 @@ const char* kUsage =
     "  --hash                print a hash of the final state and of the recorded trajectory\n"
     "  --introspection       record events, weights, terms and forces too (with --record)\n"
     "  --converge            target at the crowd's centre (a converging crowd) instead of far ahead\n"
-    "  --controller C        paper (default: PaperController, default parameters) or target\n"
-    "                        (TargetController: ignores everyone, for collision-heavy checks)\n"
+    "  --controller C        paper (default: PaperController, default parameters), target\n"
+    "                        (TargetController: ignores everyone, for collision-heavy checks), or a\n"
+    "                        comparison method with its defaults: orca, social_force, bug2, potential_field\n"
     "  --json                print one JSON object instead of text\n";
 
 [[noreturn]] void usageError(const std::string& why) {
@@ -133,9 +135,9 @@ Options parse(int argc, char** argv) {
     else if (flag == "--converge") o.converge = true;
     else if (flag == "--controller") {
       const std::string c = value();
-      if (c == "paper") o.target_only = false;
-      else if (c == "target") o.target_only = true;
-      else usageError("--controller: expected 'paper' or 'target', got '" + c + "'");
+      if (c != "paper" && c != "target" && !isMethodKind(c))
+        usageError("--controller: expected paper, target, orca, social_force, bug2 or potential_field, got '" + c + "'");
+      o.controller = c;
     }
     else if (flag == "--json") o.json = true;
     else usageError("unknown flag '" + flag + "'");
@@ -263,8 +265,9 @@ int main(int argc, char** argv) {
       world.addRobot(r);
     }
     world.checkStart();
-    if (o.target_only) world.setController(std::make_shared<TargetController>());
-    else world.setController(std::make_shared<PaperController>());
+    if (o.controller == "target") world.setController(std::make_shared<TargetController>());
+    else if (o.controller == "paper") world.setController(std::make_shared<PaperController>());
+    else world.setController(makeMethodController(o.controller, {}));
 
     const std::uint64_t recording_estimate = world.recordingBytes(o.warmup + o.steps);
     using Clock = std::chrono::steady_clock;
@@ -332,14 +335,14 @@ int main(int argc, char** argv) {
     const Outcome& out = world.outcome();
     if (o.json) {
       std::printf(
-          "{\"robots\": %ld, \"steps\": %ld, \"warmup\": %ld, \"threads\": %d, \"rays\": %d, \"spacing\": %g, "
+          "{\"controller\": \"%s\", \"robots\": %ld, \"steps\": %ld, \"warmup\": %ld, \"threads\": %d, \"rays\": %d, \"spacing\": %g, "
           "\"obstacle_density\": %g, \"obstacles\": %d, \"seed\": %llu, \"robot_bodies\": %s, \"record\": %d, "
           "\"wall_seconds\": %.6f, \"warmup_seconds\": %.6f, \"robot_steps_per_second\": %.6g, \"ms_per_step\": %.6g, "
           "\"ns_per_robot_step\": %.6g, \"cpu_seconds\": %.6f, \"robot_steps_per_cpu_second\": %.6g, "
           "\"phase_shares\": {\"sense\": %.4f, \"decide\": %.4f, \"commit\": %.4f, \"monitor\": %.4f}, "
           "\"neighbours_per_robot\": %.4f, \"ray_hits_per_robot\": %.4f, \"collisions\": {\"robot_robot\": %d, "
           "\"robot_obstacle\": %d}, \"recording_bytes_estimate\": %llu, \"recorded_bytes\": %llu",
-          o.robots, o.steps, o.warmup, world.threadCount(), o.rays, o.spacing, o.density, world.obstacleCount(),
+          o.controller.c_str(), o.robots, o.steps, o.warmup, world.threadCount(), o.rays, o.spacing, o.density, world.obstacleCount(),
           static_cast<unsigned long long>(o.seed), o.bodies ? "true" : "false", o.record, wall, setup, rate, ms,
           1e9 / rate, cpu, static_cast<double>(o.robots) * o.steps / cpu, sense / phases, decide / phases, commit / phases, monitor / phases, neighbours / samples,
           hits / samples, out.robot_robot_collisions, out.robot_obstacle_collisions,
@@ -350,8 +353,8 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(state_hash), static_cast<unsigned long long>(traj_hash));
       std::printf("}\n");
     } else {
-      std::printf("swarm_bench: %ld robots, %d obstacles, %d rays, %d thread(s), robot bodies %s\n", o.robots,
-                  world.obstacleCount(), o.rays, world.threadCount(), o.bodies ? "on" : "off");
+      std::printf("swarm_bench: controller %s, %ld robots, %d obstacles, %d rays, %d thread(s), robot bodies %s\n",
+                  o.controller.c_str(), o.robots, world.obstacleCount(), o.rays, world.threadCount(), o.bodies ? "on" : "off");
       std::printf("  %ld timed steps after %ld warm-up steps (%.3f s): %.3f s\n", o.steps, o.warmup, setup, wall);
       std::printf("  robot-steps/s         %.4g  (%.1f ns per robot-step)\n", rate, 1e9 / rate);
       std::printf("  ms per step           %.4g\n", ms);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "swarmnav/control/escape_plan.hpp"
+#include "swarmnav/control/bug.hpp"
 #include "swarmnav/control/perception.hpp"
 
 namespace swarmnav {
@@ -25,6 +26,7 @@ struct RobotMemory {
   bool arrived = false;           ///< has been within its goal radius
   double time = 0.0;              ///< own clock, s
   PlanMemory plan;                ///< own sensed map and the way out of traps
+  BugMemory bug;                  ///< the bug2 kind's memory (m-line, hit point, mode)
 };
 
 /// Force terms of eq. 1, in this order, for introspection.
