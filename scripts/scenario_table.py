@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Success and collisions over seeds for every scenario, full controller vs the classic baseline.
+"""Success and collisions over seeds for every scenario, any controller kinds (default: paper and the ablation).
 
     python scripts/scenario_table.py --seeds 20 --jitter 0.3 [--workers 2] [SCENARIO ...]
 
@@ -18,7 +18,12 @@ import concurrent.futures as cf
 import sys
 from pathlib import Path
 
-CONTROLLERS = {"paper": [], "potential_field": ["controller.kind=potential_field"]}
+CONTROLLERS = {k: ([] if k == "paper" else [f"controller.kind={k}"])
+               for k in ("paper", "orca", "social_force", "bug2", "potential_field", "target_only")}
+# The paper's controller with clustering, F_perp, F_g and the priority system off.
+CONTROLLERS["ablation"] = ["controller.use_clustering=false", "controller.use_perpendicular=false",
+                           "controller.use_gyroscopic=false", "controller.use_priority=false",
+                           "controller.use_sensed_map=false"]
 
 
 def one(job):
@@ -54,7 +59,8 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--jitter", type=float, default=0.3)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--controllers", default="paper,potential_field")
+    ap.add_argument("--controllers", default="paper,ablation",
+                    help="comma-separated: paper, ablation (paper minus clustering, F_perp, F_g, priority), or a kind")
     ap.add_argument("--set", dest="extra", action="append", default=[])
     ap.add_argument("--traps", default="", help="also random trap families, e.g. u,v,room (swarmnav.traps)")
     ap.add_argument("--layouts", type=int, default=None, help="layouts per trap family (default: --seeds)")

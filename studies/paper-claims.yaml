@@ -17,7 +17,8 @@ overrides:
   groups.*.start.jitter: 0.3        # every group of every scenario, seeded by world.seed
 variants:
   full: {}
-  potential_field: {controller.kind: potential_field}
+  # the paper's controller with clustering, F_perp, F_g and priority off (a classic potential field)
+  potential_field: {controller.use_clustering: false, controller.use_perpendicular: false, controller.use_gyroscopic: false, controller.use_priority: false, controller.use_sensed_map: false}
   no_clustering: {controller.use_clustering: false}
   no_perpendicular: {controller.use_perpendicular: false}
   no_gyroscopic: {controller.use_gyroscopic: false}

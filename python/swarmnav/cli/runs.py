@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
+from ..scenario.controller import CONTROLLER_KINDS
 from .common import EXIT_OK, UsageError, add_set, thread_count
 
 
@@ -98,6 +99,9 @@ def cmd_params(args) -> int:
     if args.json:
         print(json.dumps(params, indent=2))
         return EXIT_OK
+    if not params:
+        print(f"{args.kind}: no engine parameters")
+        return EXIT_OK
     width = max(len(p["name"]) for p in params)
     for p in params:
         print(f"{p['name']:<{width}}  {str(p['default']):>8}  {p['unit']:<7}  {p['description']}")
@@ -133,6 +137,6 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("params", help="list the controller parameters with units and defaults")
-    p.add_argument("--kind", default="paper", choices=["paper", "potential_field"])
+    p.add_argument("--kind", default="paper", choices=[k for k in CONTROLLER_KINDS if k != "python"])
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_params)

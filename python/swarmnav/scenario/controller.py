@@ -8,13 +8,13 @@ from typing import Any
 from .errors import ScenarioError, show, type_word
 
 #: ``controller.kind`` picks the controller; every other controller key is a parameter.
-CONTROLLER_KINDS = ("paper", "potential_field", "target_only", "python")
+CONTROLLER_KINDS = ("paper", "orca", "social_force", "bug2", "potential_field", "target_only", "python")
 #: The keys of ``controller:`` with ``kind: python`` (swarmnav.python_controller).
 PYTHON_CONTROLLER_KEYS = ("kind", "class", "options")
 
 
-def controller_parameters() -> dict | None:
-    """The engine's parameter table by name, or None while the engine is not built."""
+def controller_parameters(kind: str = "paper") -> dict | None:
+    """The engine's parameter table of ``kind`` by name, or None while the engine is not built."""
     try:
         from swarmnav import _core
     except ImportError:
@@ -22,7 +22,7 @@ def controller_parameters() -> dict | None:
     listing = getattr(_core, "controller_parameters", None)
     if listing is None:
         return None
-    table = {p["name"]: p for p in listing()}
+    table = {p["name"]: p for p in listing(kind)}
     # Not an engine parameter: which controller to build.
     table["kind"] = {"name": "kind", "kind": "choice", "choices": list(CONTROLLER_KINDS)}
     return table
@@ -39,7 +39,7 @@ def checked_controller(controller: dict, src: str) -> dict:
         raise ScenarioError(src, ("controller", "kind"), reason)
     if kind == "python":
         return _checked_python_controller(controller, src)
-    params = controller_parameters()
+    params = controller_parameters(kind)
     if params is None:
         return dict(controller)
     out = {}

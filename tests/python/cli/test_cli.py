@@ -20,7 +20,7 @@ from swarmnav import cli
 from support.long_run import LONG_RUN, LONG_RUN_STEPS, _default_sigint
 
 #: The sub-commands the README documents, in the order ``swarmnav --help`` lists them.
-COMMANDS = ["validate", "run", "demo", "params", "plot", "animate", "replay", "report", "sweep", "study", "tune"]
+COMMANDS = ["validate", "run", "demo", "params", "plot", "animate", "replay", "report", "sweep", "study", "tune", "compare"]
 
 
 def test_every_sub_command_is_registered_in_order():

@@ -33,6 +33,6 @@ FAKE_PARAMETERS = [
 def fake_engine(monkeypatch):
     """A stand-in ``swarmnav._core`` that lists a few controller parameters."""
     fake = types.ModuleType("swarmnav._core")
-    fake.controller_parameters = lambda: copy.deepcopy(FAKE_PARAMETERS)
+    fake.controller_parameters = lambda kind="paper": copy.deepcopy(FAKE_PARAMETERS)
     monkeypatch.setitem(sys.modules, "swarmnav._core", fake)
     monkeypatch.setattr(swarmnav, "_core", fake, raising=False)

@@ -44,7 +44,7 @@ def test_controller_checked_against_engine(fake_engine):
         ({"group_force": "signd"}, "must be one of signed, literal, olfati; got 'signd' (did you mean 'signed'?)"),
         ({"keep_side": 1}, "expected true or false, got the number 1"),
         ({"trap_speed": -1}, "must be >= 0 m/s (got -1)"),
-        ({"kind": "potential"}, "must be one of paper, potential_field, target_only, python; got 'potential' (did you mean"),
+        ({"kind": "potential"}, "must be one of paper, orca, social_force, bug2, potential_field, target_only, python; got 'potential' (did you mean"),
     ],
 )
 def test_bad_controller(fake_engine, controller, reason):

@@ -72,7 +72,9 @@ STEPS = 40
 
 # --- valid documents ---------------------------------------------------------------------------
 
-PARAMETERS = [p for p in _core.controller_parameters() if p["name"] != "kind"]
+#: Every controller kind's parameter table (target_only has none).
+PARAMETERS = {kind: [p for p in _core.controller_parameters(kind) if p["name"] != "kind"]
+              for kind in _core.controller_kinds()}
 
 
 def floats(lo: float, hi: float):
@@ -145,6 +147,8 @@ def controller_value(p: dict):
     if p["kind"] == "choice":
         return st.sampled_from(p["choices"])
     lo, hi = p["min"], p["max"]
+    if p["kind"] == "int":
+        return st.integers(int(max(lo, -1.0e3)), int(min(hi, 1.0e3)))
     return floats(max(lo, -1.0e3), min(hi, 1.0e3))
 
 
@@ -167,10 +171,12 @@ def valid_document(draw) -> dict:
                  "start": draw(start(radius, count, g))}  # fmt: skip
         doc["groups"].append(group)
     if draw(st.booleans()):
-        chosen = draw(st.lists(st.sampled_from(PARAMETERS), max_size=4, unique_by=lambda p: p["name"]))
+        kind = draw(st.sampled_from(sorted(PARAMETERS)))
+        table = PARAMETERS[kind]
+        chosen = draw(st.lists(st.sampled_from(table), max_size=4, unique_by=lambda p: p["name"])) if table else []
         doc["controller"] = {p["name"]: draw(controller_value(p)) for p in chosen}
-        if draw(st.booleans()):
-            doc["controller"]["kind"] = draw(st.sampled_from(["paper", "potential_field"]))
+        if kind != "paper" or draw(st.booleans()):
+            doc["controller"]["kind"] = kind
     return doc
 
 

@@ -124,7 +124,7 @@ def test_plan_order_keys_and_precedence(tmp_path):
     spec = parse_spec({
         "scenarios": [str(path), OPEN], "seeds": [5, 6],
         "overrides": {"groups.*.start.jitter": 0.2, "controller.c1": 0.1},
-        "variants": {"base": {}, "pf": {"controller.kind": "potential_field", "controller.c1": 0.7}},
+        "variants": {"base": {}, "pf": {"controller.kind": "paper", "controller.c1": 0.7}},
         "grid": {"controller.d_formation": [3.0, 4.0]},
     })
     runs = plan(spec)
@@ -138,7 +138,7 @@ def test_plan_order_keys_and_precedence(tmp_path):
     assert first[-1] == "world.seed=5"
     scenario = parse_scenario(runs[4].task["doc"], source="two", overrides=first)
     assert scenario.controller["c1"] == 0.7  # the variant beats the spec-wide overrides
-    assert scenario.controller["kind"] == "potential_field" and scenario.controller["d_formation"] == 3.0
+    assert scenario.controller["kind"] == "paper" and scenario.controller["d_formation"] == 3.0
     assert scenario.world.seed == 5 and scenario.groups[1].start.jitter == 0.2
     open_runs = [r for r in runs if r.labels["scenario"] == "open-field"]
     assert open_runs[0].task["overrides"][0] == "groups.0.start.jitter=0.2"
