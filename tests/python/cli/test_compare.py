@@ -60,5 +60,5 @@ def test_compare_command_writes_the_table_the_figure_and_the_doc_block(tmp_path)
 def test_compare_refuses_unknown_kinds_and_families(capsys):
     assert cli.main(["compare", "--kinds", "orca,rvo"]) == cli.EXIT_INVALID
     assert "--kinds: unknown controller kind 'rvo'" in capsys.readouterr().err
-    assert cli.main(["compare", "--traps", "u,maze"]) == cli.EXIT_INVALID
-    assert "--traps: unknown trap family 'maze'" in capsys.readouterr().err
+    assert cli.main(["compare", "--traps", "u,labyrinth"]) == cli.EXIT_INVALID
+    assert "--traps: unknown trap family 'labyrinth'" in capsys.readouterr().err
