@@ -3,7 +3,7 @@ description: >
   The trapped and obstacle-near weights and the trap detector's thresholds, tuned on random trap
   layouts 0-4 of every family; judged on layouts 100-119 (never tuned on) and the paper's scenarios.
 parameters:
-  alpha_trapped: [0.05, 0.6]
+  alpha_trapped: [0.3, 2.0]
   gamma_trapped: [1.0, 4.0]
   trap_time: [2.0, 8.0]
   trap_speed: [0.15, 0.6]

@@ -7,7 +7,7 @@ sets of runs:
 
     name: tune-traps
     parameters:                       # controller parameter: [low, high], or {low, high, log}
-      alpha_trapped: [0.05, 0.6]      #   or {choices: [...]} for a choice or true/false
+      alpha_trapped: [0.3, 2.0]       #   or {choices: [...]} for a choice or true/false
       gamma_trapped: [1.0, 4.0]
     train:                            # what a trial is scored on
       scenarios: [../scenarios/u-trap.yaml]       # scenario files (globs allowed)

@@ -165,12 +165,12 @@ def tune(spec: Any, out: str | os.PathLike, *, resume: bool = False, trials: Opt
     Ctrl-C (the finished trials and runs are kept; ``resume=True`` continues).
 
     >>> from swarmnav.tuning import tune
-    >>> spec = {"parameters": {"alpha_trapped": [0.05, 0.6]},
+    >>> spec = {"parameters": {"alpha_trapped": [0.5, 1.5]},
     ...         "train": {"traps": {"families": ["v"], "layouts": [0]}},
     ...         "held_out": {"traps": {"families": ["v"], "layouts": [1]}}}
     >>> t = tune(spec, "runs/tune-example", trials=1, workers=0)   # trial 0: the defaults
     >>> t.best, t.held_out["before"][0]["scenario"]
-    ({'alpha_trapped': 0.15}, 'trap-v-1')
+    ({'alpha_trapped': 1.0}, 'trap-v-1')
     """
     import time
 

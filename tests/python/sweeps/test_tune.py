@@ -22,7 +22,7 @@ REPO = Path(__file__).resolve().parents[3]
 
 def small_doc(**extra) -> dict:
     """Two parameters, one small wedge trap to train on, another layout held out: seconds per trial."""
-    doc = {"name": "t", "parameters": {"alpha_trapped": [0.05, 0.6], "perp_gain": {"low": 3.0, "high": 10.0}},
+    doc = {"name": "t", "parameters": {"alpha_trapped": [0.5, 1.5], "perp_gain": {"low": 3.0, "high": 10.0}},
            "train": {"traps": {"families": ["v"], "layouts": [0]}, "seeds": 1},
            "held_out": {"traps": {"families": ["v"], "layouts": [1]}, "seeds": 1},
            "trials": 2, "batch": 2, "sampler_seed": 3}
@@ -33,7 +33,7 @@ def small_doc(**extra) -> dict:
 @pytest.mark.parametrize("change, where, words", [
     ({"parameters": {"alpha_trapd": [0.1, 0.5]}}, "parameters.alpha_trapd", "did you mean 'alpha_trapped'"),
     ({"parameters": {"alpha_trapped": [0.5, 0.1]}}, "parameters.alpha_trapped", "low must be below high"),
-    ({"parameters": {"alpha_trapped": [0.2, 0.5]}}, "parameters.alpha_trapped", "must hold the default 0.15"),
+    ({"parameters": {"alpha_trapped": [0.2, 0.5]}}, "parameters.alpha_trapped", "must hold the default 1.0"),
     ({"parameters": {"alpha_trapped": [0.1, "x"]}}, "parameters.alpha_trapped", "two finite numbers"),
     ({"parameters": {"use_group": [0, 1]}}, "parameters.use_group", "is a bool"),
     ({"parameters": {"cluster_averaging": {"choices": ["plain", "nope"]}}}, "parameters.cluster_averaging",
@@ -102,7 +102,7 @@ def test_small_study_end_to_end_and_resume(tmp_path):
     first = tune(doc, out, workers=0)
     trials = first.study.trials
     assert len(trials) == 2 and trials[0].user_attrs.get("defaults")
-    assert trials[0].params == {"alpha_trapped": 0.15, "perp_gain": 6.0}
+    assert trials[0].params == {"alpha_trapped": 1.0, "perp_gain": 6.0}
     # trial 0's cost is what plain runs of the defaults give
     spot = {"families": ["v"], "layouts": [0], "seeds": 1}
     assert trials[0].value == pytest.approx(direct_cost(spot, trials[0].params), abs=1e-12)
@@ -112,7 +112,7 @@ def test_small_study_end_to_end_and_resume(tmp_path):
     best = json.loads((out / "best.json").read_text())
     assert best["parameters"] == first.best and best["defaults_cost"] == trials[0].value
     report = (out / "report.md").read_text()
-    assert "| alpha_trapped | 0.05 to 0.6 | 0.15 |" in report and "| trap-v | 1 |" in report
+    assert "| alpha_trapped | 0.5 to 1.5 | 1 |" in report and "| trap-v | 1 |" in report
     assert len(first.held_out["before"]) == len(first.held_out["after"]) == 1
 
     # the same folder again without resume is refused; with resume and more trials it continues
@@ -125,7 +125,7 @@ def test_small_study_end_to_end_and_resume(tmp_path):
     assert rows_after[:2] == rows_before and len(rows_after) == 3  # only the new trial ran
     # a changed search space does not silently continue the old study
     with pytest.raises(TuneError, match="other parameters"):
-        tune(small_doc(parameters={"alpha_trapped": [0.05, 0.7]}), out, workers=0, resume=True)
+        tune(small_doc(parameters={"alpha_trapped": [0.5, 1.6]}), out, workers=0, resume=True)
 
 
 def test_an_interrupted_trial_is_run_again_from_its_runs(tmp_path):
@@ -134,7 +134,7 @@ def test_an_interrupted_trial_is_run_again_from_its_runs(tmp_path):
     tune(doc, out, workers=0)
     # a session that asked for a trial and died before telling the result
     study = optuna.load_study(study_name="t", storage=f"sqlite:///{out / 'study.db'}")
-    left = study.ask({"alpha_trapped": optuna.distributions.FloatDistribution(0.05, 0.6),
+    left = study.ask({"alpha_trapped": optuna.distributions.FloatDistribution(0.5, 1.5),
                       "perp_gain": optuna.distributions.FloatDistribution(3.0, 10.0)})
     params = dict(left.params)
     again = tune(doc, out, workers=0, resume=True, trials=2)
@@ -154,11 +154,11 @@ def test_cli_tune_and_bad_spec(tmp_path):
     run = subprocess.run([sys.executable, "-m", "swarmnav", "tune", str(spec), "--out", str(tmp_path / "o"),
                           "--workers", "0", "--quiet"], capture_output=True, text=True, env=env, timeout=300)
     assert run.returncode == 0, run.stderr
-    assert "best values: {\"alpha_trapped\": 0.15, \"perp_gain\": 6.0}" in run.stdout
+    assert "best values: {\"alpha_trapped\": 1.0, \"perp_gain\": 6.0}" in run.stdout
     bad = tmp_path / "bad.yaml"
-    bad.write_text(yaml.safe_dump(small_doc(parameters={"alpha_trapped": [1, 2]})))
+    bad.write_text(yaml.safe_dump(small_doc(parameters={"alpha_trapped": [2, 3]})))
     run = subprocess.run([sys.executable, "-m", "swarmnav", "tune", str(bad), "--out", str(tmp_path / "b")],
                          capture_output=True, text=True, env=env, timeout=120)
     assert run.returncode == 2
     assert run.stderr.strip().splitlines() == [f"swarmnav: error: {bad}: parameters.alpha_trapped: "
-                                               "the range must hold the default 0.15 (trial 0 runs the defaults)"]
+                                               "the range must hold the default 1.0 (trial 0 runs the defaults)"]
