@@ -198,7 +198,8 @@ def chart(rows: Sequence[dict], path: Path) -> None:
     cell = {(r["set"], r["kind"]): r for r in rows}
     width = 0.8 / len(kinds)
     fig, ax = plt.subplots(figsize=(8, 4.2), dpi=120)
-    colors = plt.get_cmap("tab10").colors
+    cmap = plt.get_cmap("tab10")
+    colors = [cmap(i % 10) for i in range(len(kinds))]  # tab10's own colours, in order
     for i, kind in enumerate(kinds):
         rate, low, high = [], [], []
         for group in sets:
