@@ -5,12 +5,13 @@ from typing import Any, Optional
 
 import numpy as np
 
+from .render import RgbArrayRendering
 from .simulation import Rewards, Simulation
 
 from pettingzoo import ParallelEnv
 
 
-class SwarmParallelEnv(ParallelEnv):
+class SwarmParallelEnv(RgbArrayRendering, ParallelEnv):
     """A scenario's robots as PettingZoo agents ``robot_0`` … ``robot_{N-1}``.
 
     Observation: the robot's own perception as a fixed-size float32 vector (see
@@ -83,19 +84,3 @@ class SwarmParallelEnv(ParallelEnv):
         infos: dict[str, dict] = {a: {} for a in running}
         self.agents = [a for a in running if not (terminations[a] or truncations[a])]
         return observations, rewards, terminations, truncations, infos
-
-    def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        if self.sim.world is None:
-            raise RuntimeError("render() before reset()")
-        if self._renderer is None:
-            from .render import Renderer, scene_box
-
-            self._renderer = Renderer(self.sim.scenario, scene_box(self.sim.scenario))
-        return self._renderer.frame(np.array(self.sim.world.positions))
-
-    def close(self):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None

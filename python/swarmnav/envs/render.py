@@ -2,6 +2,8 @@
 (obstacles, targets and goal circles, robots at their true radius)."""
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 
@@ -51,3 +53,26 @@ def scene_box(scenario, pad: float = 3.0) -> tuple:
     allp = np.vstack(pts)
     lo, hi = allp.min(axis=0) - pad, allp.max(axis=0) + pad
     return (lo[0], hi[0]), (lo[1], hi[1])
+
+
+class RgbArrayRendering:
+    """render() and close() of both environments: an rgb_array frame of the world as it is now,
+    drawn by one Renderer made on first use (self.sim, self.render_mode, self._renderer)."""
+
+    sim: Any
+    render_mode: Any
+    _renderer: Any
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self.sim.world is None:
+            raise RuntimeError("render() before reset()")
+        if self._renderer is None:
+            self._renderer = Renderer(self.sim.scenario, scene_box(self.sim.scenario))
+        return self._renderer.frame(np.array(self.sim.world.positions))
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

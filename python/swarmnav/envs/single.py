@@ -12,6 +12,7 @@ from typing import Any, Optional
 
 import numpy as np
 
+from .render import RgbArrayRendering
 from .simulation import Rewards, Simulation
 
 import gymnasium
@@ -20,7 +21,7 @@ from gymnasium import spaces
 ENV_ID = "swarmnav/Navigation-v0"
 
 
-class SwarmGymEnv(gymnasium.Env):
+class SwarmGymEnv(RgbArrayRendering, gymnasium.Env):
     """All robots of a scenario under one policy (see the module docstring)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -60,22 +61,6 @@ class SwarmGymEnv(gymnasium.Env):
         done = self.sim.done
         info = {"arrived": int(done.sum()), "robot_rewards": reward}
         return obs, float(reward.sum()), bool(done.all()), bool(truncated and not done.all()), info
-
-    def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        if self.sim.world is None:
-            raise RuntimeError("render() before reset()")
-        if self._renderer is None:
-            from .render import Renderer, scene_box
-
-            self._renderer = Renderer(self.sim.scenario, scene_box(self.sim.scenario))
-        return self._renderer.frame(np.array(self.sim.world.positions))
-
-    def close(self):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
 
 
 def register() -> None:
