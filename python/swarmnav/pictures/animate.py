@@ -134,6 +134,12 @@ class _Scene:
                                             zorder=5)
             ax.add_collection(self.vision)
         self.robots = P.draw_robots(ax, pos0, radius, self.colours, zorder=7, edge="0.1", linewidth=0.5)
+        # Unicycle runs: each robot's heading, a black tick from its centre past its rim.
+        self.headings = None
+        self.heading_reach = 1.4 * radius
+        if getattr(result, "headings", None) is not None:
+            self.headings = LineCollection([], colors="black", linewidths=1.0, zorder=8)
+            ax.add_collection(self.headings)
         self.arrows = None
         if forces:
             from .insight import contributions, term_colours
@@ -163,6 +169,7 @@ class _Scene:
         d = np.maximum(2 * radius, (7.0 if n <= 30 else 5.0) / max(px_per_m, 1e-9))
         self.robots.set_widths(d)
         self.robots.set_heights(d)
+        self.heading_reach = 0.7 * d
         # Crop every frame to the drawn content (equal axes leave blank bands).
         box = fig.get_tightbbox(fig.canvas.get_renderer())
         h_px = int(round(fig.get_figheight() * fig.dpi))
@@ -184,6 +191,8 @@ class _Scene:
         n = pos.shape[1]
         p = pos[f]
         self.robots.set_offsets(p)
+        if self.headings is not None:
+            self.headings.set_segments(list(P.heading_segments(r, f, self.heading_reach)))
         if self.vision is not None:
             self.vision.set_offsets(p)
         if self.trail > 0:

@@ -426,11 +426,19 @@ def draw_headings(ax, result, frame: int, *, zorder: int = 8) -> None:
         return
     from matplotlib.collections import LineCollection
 
+    ax.add_collection(LineCollection(list(heading_segments(result, frame)), colors="black", linewidths=1.2,
+                                     zorder=zorder))
+
+
+def heading_segments(result, frame: int, reach=None) -> np.ndarray:
+    """N×2×2: for each robot a segment from its centre along its recorded heading to ``reach``
+    (default 1.4 radii: just past the rim, so it shows on a filled disk)."""
     pos = result.positions[frame]
     h = result.headings[frame]
-    reach = 1.4 * np.asarray(result.robots.radius, float)
-    tips = pos + reach[:, None] * np.stack([np.cos(h), np.sin(h)], axis=1)
-    ax.add_collection(LineCollection(list(np.stack([pos, tips], axis=1)), colors="black", linewidths=1.2, zorder=zorder))
+    if reach is None:
+        reach = 1.4 * np.asarray(result.robots.radius, float)
+    tips = pos + np.asarray(reach, float)[:, None] * np.stack([np.cos(h), np.sin(h)], axis=1)
+    return np.stack([pos, tips], axis=1)
 
 
 def trajectories_figure(result, **kwargs):
@@ -455,7 +463,7 @@ def save_snapshots(result, path, count: int = 6, **kwargs) -> None:
 
 
 __all__: Sequence[str] = (
-    "draw_headings", "draw_obstacles", "draw_robots", "draw_sight", "draw_targets", "robot_colours", "save_figure",
-    "save_snapshots", "save_trajectories", "scene_limits", "snapshot_frames", "snapshots", "trajectories",
+    "draw_headings", "draw_obstacles", "draw_robots", "draw_sight", "draw_targets", "heading_segments",
+    "robot_colours", "save_figure", "save_snapshots", "save_trajectories", "scene_limits", "snapshot_frames", "snapshots", "trajectories",
     "trajectories_figure",
 )

@@ -1,7 +1,8 @@
 """A self-contained HTML replay of a run: one file, no network, the data embedded as JSON.
 
 The page plays the run on a canvas (play/pause, scrub, speed, zoom and pan, toggles for
-trails, lines of sight, vision circles and force arrows); hovering or clicking a robot shows
+trails, lines of sight, vision circles and force arrows; unicycle robots show their heading
+as a tick); hovering or clicking a robot shows
 its active priority event, its weights α β γ δ and its force terms at that moment, when the
 run was recorded with introspection.
 
@@ -83,6 +84,9 @@ def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_fram
         "frame_stride": int(stride),
         "times": np.round(result.times[frames], 3).tolist(),
         "pos": _ints(pos[frames], 100),  # cm, frame-major: frames × N × 2
+        # mrad, frames × N, wrapped to (-π, π]; null for runs without recorded headings
+        "heading": (None if getattr(result, "headings", None) is None
+                    else _ints(np.arctan2(np.sin(h := result.headings[frames]), np.cos(h)), 1000)),
         "robots": {"radius": np.round(table.radius, 3).tolist(), "vision": np.round(table.vision_radius, 3).tolist(),
                    "group": table.group.astype(int).tolist(), "colour": colours, "arrival": arrival},
         "groups": [{"name": g.name, "target": [float(g.target[0]), float(g.target[1])],
