@@ -36,6 +36,7 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
     True
     """
     world = build_world(scenario, threads=threads, introspection=introspection, controller=controller)
+    world.positions  # noqa: B018 - fixes the layout and records the start frame, even for a run of zero steps
     sim_duration = scenario.world.duration if duration is None else duration
     total = int(math.floor(sim_duration / scenario.world.dt + 1e-9))
     chunk = max(1, min(total // 100 or 1, 500))

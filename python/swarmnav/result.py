@@ -108,6 +108,7 @@ def load_run(run_dir) -> Result:
     if metrics["robots"] != traj["positions"].shape[1]:
         raise rf.RunFolderError(d / "metrics.json", "robots", f"says {metrics['robots']} robots, trajectory.npz "
                                 f"holds {traj['positions'].shape[1]}: the files are not of the same run")
+    rf.check_steps(metrics, traj["times"], scenario.world.record_every, scenario.world.dt, d)
     intro = None
     if (d / "introspection.npz").is_file():
         intro = rf.check_introspection(rf.read_npz(d / "introspection.npz"), d / "introspection.npz", frames,

@@ -218,5 +218,23 @@ def check_introspection(z: dict, path: Path, frames: int, robots: int) -> dict:
     return out
 
 
-__all__ = ["RUN_FILES", "RunFolderError", "check_introspection", "check_metrics", "check_trajectory", "read_json",
-           "read_npz"]
+def check_steps(metrics: dict, times: np.ndarray, record_every: int, dt: float, folder: Path) -> None:
+    """metrics.json's step count against the trajectory: the engine records the start and every
+    ``record_every``-th state, so ``steps`` steps leave ``steps // record_every + 1`` frames, the
+    last at ``(frames - 1) * record_every * dt`` s. Anything else is two runs in one folder."""
+    steps, frames = metrics["steps"], len(times)
+    expected = steps // record_every + 1
+    if frames != expected:
+        every = f" at world.record_every {record_every}" if record_every != 1 else ""
+        raise RunFolderError(folder / "metrics.json", "steps",
+                             f"says {steps:,} steps, which record {expected:,} frames{every}, but trajectory.npz "
+                             f"holds {frames:,}: the files are not of the same run")
+    last = (frames - 1) * record_every * dt
+    if not math.isclose(float(times[-1]), last, rel_tol=1e-9, abs_tol=1e-9):
+        raise RunFolderError(folder / "trajectory.npz", "times",
+                             f"the last frame is at {float(times[-1]):g} s, but {steps:,} steps of world.dt {dt:g} s "
+                             f"(metrics.json, scenario.json) end at {last:g} s: the files are not of the same run")
+
+
+__all__ = ["RUN_FILES", "RunFolderError", "check_introspection", "check_metrics", "check_steps", "check_trajectory",
+           "read_json", "read_npz"]

@@ -79,6 +79,13 @@ def contributions(result) -> np.ndarray:
     return terms * (w * TERM_SIGNS)[..., None]
 
 
+def time_span(result) -> tuple[float, float]:
+    """The time axis of a run's curves: its first to its last frame, one step wide for a run of
+    zero steps (a single frame), whose start is then drawn rather than an empty axis."""
+    t0, t1 = float(result.times[0]), float(result.times[-1])
+    return (t0, t1) if t1 > t0 else (t0, t0 + float(result.scenario.world.dt))
+
+
 def _frame_stride(frames: int, budget: int) -> int:
     return max(1, -(-frames // max(budget, 1)))
 
@@ -178,9 +185,9 @@ def event_timeline(result, ax=None):
     colours = event_colours(names)
     cmap = ListedColormap(colours)
     norm = BoundaryNorm(np.arange(len(names) + 1) - 0.5, len(names))
-    t = result.times
+    t0, t1 = time_span(result)
     ax.imshow(events, aspect="auto", interpolation="nearest", cmap=cmap, norm=norm, origin="upper",
-              extent=(float(t[0]), float(t[-1]), n - 0.5, -0.5))
+              extent=(t0, t1, n - 0.5, -0.5))
     for i, step in enumerate(result.arrival_step):
         if step >= 0 and n <= 60:
             ax.plot(step * result.scenario.world.dt, i, marker="|", color="black", markersize=8, mew=1.5)
@@ -243,7 +250,7 @@ def force_terms(result, ax=None, *, max_frames: int = 1500):
     ax.plot(t, mean, color="black", linewidth=1.0, linestyle="--", label="total |u|")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("force [m/s²]")
-    ax.set_xlim(float(result.times[0]), float(result.times[-1]))
+    ax.set_xlim(*time_span(result))
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False, borderaxespad=0.0)
@@ -263,7 +270,7 @@ def weights(result, ax=None, *, max_frames: int = 1500):
         ax.plot(t, mean, color=colour, linewidth=1.5, label=f"{WEIGHT_SYMBOLS[k]} ({name})")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("weight")
-    ax.set_xlim(float(result.times[0]), float(result.times[-1]))
+    ax.set_xlim(*time_span(result))
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False, borderaxespad=0.0)
     ax.set_title("Priority weights (mean over robots not yet arrived)")
@@ -308,7 +315,7 @@ def plot_swarm_curves(result, axes=None, *, curves: Optional[dict] = None):
     a2.set_xlabel("time [s]")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        ax.set_xlim(float(result.times[0]), float(result.times[-1]))
+        ax.set_xlim(*time_span(result))
     return axes
 
 

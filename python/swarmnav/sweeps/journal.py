@@ -2,11 +2,13 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import IO, Optional
 
 from .errors import SweepError
+from .tables import FLOAT_COLUMNS, INT_COLUMNS, STATUSES
 
 JOURNAL = "rows.jsonl"
 
@@ -58,6 +60,9 @@ def read_journal(path: str | os.PathLike, *, repair: bool = False) -> dict:
             if last or (number == len(lines) - 1 and not lines[-1]):
                 break  # the torn tail of an interrupted write
             raise SweepError(str(path), (), f"line {number} is not a journal row; fix or delete that line") from None
+        problem = row_problem(row)
+        if problem:  # a whole JSON object, so not a torn write: someone edited or mixed the file
+            raise SweepError(str(path), (), f"line {number}: {problem}; fix or delete that line")
         if last:  # a complete JSON object without its newline: keep it, add the newline
             rows.setdefault(row["key"], row)
             good = len(data)
@@ -71,3 +76,37 @@ def read_journal(path: str | os.PathLike, *, repair: bool = False) -> dict:
         with open(path, "r+b") as f:
             f.truncate(good)
     return rows
+
+
+def _show(v) -> str:
+    text = json.dumps(v, ensure_ascii=True)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def row_problem(row: dict) -> Optional[str]:
+    """What is wrong with a parsed journal row (None: nothing): the fields the tables and the
+    summary read must have the types ``journal_row`` writes."""
+    checks = (
+        ("key", lambda v: isinstance(v, str), "text", True),
+        ("status", lambda v: v in STATUSES, "one of " + ", ".join(STATUSES), True),
+        ("success", lambda v: v is None or isinstance(v, bool), "true, false or null", False),
+        ("message", lambda v: v is None or isinstance(v, str), "text or null", False),
+        ("worker", lambda v: isinstance(v, str), "text", False),
+        ("engine", lambda v: isinstance(v, str), "text", False),
+    )
+    for name, ok, what, required in checks:
+        if name not in row:
+            if required:
+                return f"{name}: required key is missing"
+            continue
+        if not ok(row[name]):
+            return f"{name}: must be {what} (got {_show(row[name])})"
+    for name in INT_COLUMNS:
+        v = row.get(name)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or not -2**63 <= v < 2**63):
+            return f"{name}: must be a 64-bit integer or null (got {_show(v)})"
+    for name in FLOAT_COLUMNS:
+        v = row.get(name)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
+            return f"{name}: must be a finite number or null (got {_show(v)})"
+    return None

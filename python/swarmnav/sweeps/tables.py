@@ -22,8 +22,8 @@ RESULT_COLUMNS = (
     "collisions_robot_robot", "collisions_robot_obstacle", "time_to_goal_mean", "time_to_goal_max",
     "min_clearance_robot_robot", "min_clearance_robot_obstacle", "steps", "sim_time", "wall_time", "task_time",
 )
-_INT_COLUMNS = {"seed", "arrived", "robots", "collisions_robot_robot", "collisions_robot_obstacle", "steps"}
-_FLOAT_COLUMNS = {"time_to_goal_mean", "time_to_goal_max", "min_clearance_robot_robot",
+INT_COLUMNS = {"seed", "arrived", "robots", "collisions_robot_robot", "collisions_robot_obstacle", "steps"}
+FLOAT_COLUMNS = {"time_to_goal_mean", "time_to_goal_max", "min_clearance_robot_robot",
                   "min_clearance_robot_obstacle", "sim_time", "wall_time", "task_time"}
 
 
@@ -76,9 +76,9 @@ def results_table(rows: Sequence[dict], grid_keys: Sequence[str]):
                                       "str": pa.string(), "json": pa.string()}[kind]))
     for name in RESULT_COLUMNS:
         columns[name] = [r.get(name) for r in rows]
-        if name in _INT_COLUMNS:
+        if name in INT_COLUMNS:
             typ = pa.int64()
-        elif name in _FLOAT_COLUMNS:
+        elif name in FLOAT_COLUMNS:
             typ = pa.float64()
             columns[name] = [None if v is None else float(v) for v in columns[name]]
         elif name == "success":
