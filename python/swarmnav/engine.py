@@ -4,7 +4,6 @@
 """
 from __future__ import annotations
 
-import math
 import time
 from typing import Optional
 
@@ -13,6 +12,7 @@ import numpy as np
 from .python_controller import ControllerError
 from .result import Result
 from .scenario import Scenario
+from .scenario.estimates import check_run, steps_of
 from .world import build_world, controller_config, make_controller
 
 __all__ = ["build_world", "compose_metrics", "controller_config", "make_controller", "run"]
@@ -35,10 +35,12 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
     >>> swarmnav.run(s, progress=False).metrics["success"]
     True
     """
+    sim_duration = scenario.world.duration if duration is None else duration
+    total = steps_of(sim_duration, scenario.world.dt)
+    # The loader's budgets again, with this run's duration and introspection, before anything is built.
+    check_run(scenario, steps=total, introspection=introspection, duration=duration)
     world = build_world(scenario, threads=threads, introspection=introspection, controller=controller)
     world.positions  # noqa: B018 - fixes the layout and records the start frame, even for a run of zero steps
-    sim_duration = scenario.world.duration if duration is None else duration
-    total = int(math.floor(sim_duration / scenario.world.dt + 1e-9))
     chunk = max(1, min(total // 100 or 1, 500))
     bar = None
     if progress is not False:

@@ -27,8 +27,15 @@ def cmd_validate(args) -> int:
     from ..engine import build_world
 
     build_world(s, threads=1, record_every=0)  # the engine's own checks too
+    from ..scenario import estimates
+
+    steps = estimates.steps_of(s.world.duration, s.world.dt)
+    est = estimates.run_memory(s, s.robot_table(), steps, introspection=False)
+    need = est["robots"] + est["sight"] + est["recording"]
     print(f"ok: {s.name}: {len(s.robot_table())} robots in {len(s.groups)} group(s), "
-          f"{len(s.obstacles)} obstacle(s), {s.world.duration:g} s at dt {s.world.dt:g} s")
+          f"{len(s.obstacles)} obstacle(s), {s.world.duration:g} s at dt {s.world.dt:g} s; "
+          f"about {need / 2**20:,.0f} MiB of memory and "
+          f"{estimates.step_seconds(len(s.robot_table()), est['neighbours']) * steps:,.1f} s on one core (rough)")
     return EXIT_OK
 
 

@@ -8,7 +8,8 @@ import numpy as np
 
 from . import geometry
 from .errors import ScenarioError, xy
-from .limits import BYTES_PER_ROBOT_FRAME, COORDINATE_LIMIT, MAX_STEPS, OVERLAP_TOLERANCE
+from .estimates import check_recording
+from .limits import COORDINATE_LIMIT, MAX_STEPS, OVERLAP_TOLERANCE
 from .placement import describe_robot
 from .robot_models import check_latency
 from .schema import RobotTable, Scenario
@@ -58,24 +59,7 @@ def check_time(s: Scenario, src: str) -> None:
                 f"{group.max_speed * w.dt:g} m per step, not less than its radius {group.radius:g} m; "
                 f"use dt < {group.radius / group.max_speed:g} s",
             )
-    robots = sum(g.count for g in s.groups)
-    frames = steps // w.record_every + 1
-    needed = frames * robots * BYTES_PER_ROBOT_FRAME
-    if needed > w.max_record_bytes:
-        budget_frames = w.max_record_bytes // (robots * BYTES_PER_ROBOT_FRAME)
-        # steps // k + 1 <= budget  <=>  k > steps / budget: the smallest such k.
-        fix = (
-            f"set world.record_every to at least {steps // budget_frames + 1}, shorten world.duration, or "
-            if budget_frames >= 1
-            else "use fewer robots, or "
-        )
-        raise ScenarioError(
-            src,
-            ("world", "record_every"),
-            f"the trajectory would need {needed:,} bytes = {needed / 2**30:.3g} GiB ({frames:,} frames "
-            f"of world.duration {w.duration:g} s x {robots:,} robots x {BYTES_PER_ROBOT_FRAME} bytes), more than "
-            f"world.max_record_bytes = {w.max_record_bytes:,}; {fix}raise world.max_record_bytes",
-        )
+    check_recording(s, src, steps)
 
 
 def check_float32_shapes(s: Scenario, specs: list[dict], src: str) -> None:

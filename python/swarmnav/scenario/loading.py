@@ -6,6 +6,7 @@ import os
 import yaml
 from pydantic import ValidationError
 
+from . import estimates
 from .checks import check_float32_shapes, check_groups, check_start_overlaps, check_targets, check_time
 from .controller import checked_controller
 from .errors import ScenarioError, type_word
@@ -91,10 +92,12 @@ def _check_and_place(s: Scenario) -> RobotTable:
     """Everything one model cannot check alone; returns the robot table."""
     src = s.source
     check_groups(s, src)
+    estimates.check_robot_count(s, src)  # before a single robot is placed
     check_time(s, src)
     specs = s.obstacle_specs()
     check_float32_shapes(s, specs, src)
     check_targets(s, specs, src)
     table = place_robots(s, specs, src)
     check_start_overlaps(s, table, specs, src)
+    estimates.check_memory(s, src, table, estimates.steps_of(s.world.duration, s.world.dt))
     return table

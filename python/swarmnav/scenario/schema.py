@@ -68,6 +68,7 @@ class World(_Model):
     record_every: Annotated[int, integer(ge=1, le=MAX_STEPS)] = 1
     line_of_sight: Bool = True
     max_record_bytes: Annotated[int, integer(gt=0)] = 4 * 2**30
+    max_memory_bytes: Optional[Annotated[int, integer(gt=0)]] = None  # None: this machine's memory
 
 
 class RobotDefaults(_Model):

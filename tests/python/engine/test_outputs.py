@@ -14,6 +14,7 @@ import errno
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -331,7 +332,9 @@ def test_cli_validate_ok_says_what_it_checked_and_writes_nothing(tmp_path, capsy
     path = REPO / "scenarios" / "paper-wall.yaml"
     assert cli.main(["validate", str(path)]) == cli.EXIT_OK
     captured = capsys.readouterr()
-    assert captured.out == "ok: paper-wall: 9 robots in 1 group(s), 3 obstacle(s), 120 s at dt 0.03 s\n"
+    # the estimate: 4,001 frames x (9 x 32 + 8) B, twice (engine and result) = 2.26 MiB, plus 9 robots
+    assert re.fullmatch(r"ok: paper-wall: 9 robots in 1 group\(s\), 3 obstacle\(s\), 120 s at dt 0.03 s; "
+                        r"about 2 MiB of memory and \d+\.\d s on one core \(rough\)\n", captured.out), captured.out
     assert captured.err == ""
     assert listing(tmp_path) == {}
 

@@ -222,8 +222,11 @@ BAD_FILES = [
     ("seed-text", {("world", "seed"): "lucky"}, "world.seed", "expected an integer, got the text 'lucky'"),
     ("seed-beyond-64-bits", {("world", "seed"): 2**64}, "world.seed", "must be <="),
     # recordings that would not fit in memory (the message says how much they need)
-    ("recording-too-many-robots", {("groups", 0, "count"): 10**7}, "world.record_every",
-     "the trajectory would need 106,880,000,000 bytes = 99.5 GiB"),
+    ("too-many-robots", {("groups", 0, "count"): 10**7}, "groups[0].count",
+     "10,000,000 robots in all, more than the 1,000,000 a scenario may have"),
+    # 10 s = 333 steps: 334 frames x (4 robots x 32 B + 8 B of time) = 45,424 B
+    ("recording-too-large", {("world", "max_record_bytes"): 45_423}, "world.record_every",
+     "the trajectory would need 45,424 bytes"),
     ("recording-too-long", {("world", "duration"): Y("1.0e+7")}, "world.record_every", "GiB"),
     ("steps-beyond-the-engine", {("world", "duration"): Y("1.0e+9")}, "world.duration",
      "more than the engine's 2,147,483,647"),

@@ -104,7 +104,7 @@ def test_defaults():
                                                  "start": {"positions": [[0, 0]]}}]})  # fmt: skip
     assert s.world.model_dump() == {
         "dt": 0.03, "duration": 120.0, "seed": 0, "threads": None, "record_every": 1,
-        "line_of_sight": True, "max_record_bytes": 4 * 2**30,
+        "line_of_sight": True, "max_record_bytes": 4 * 2**30, "max_memory_bytes": None,
     }  # fmt: skip
     assert s.robot.model_dump() == {"radius": 0.25, "max_speed": 2.0, "vision_radius": 4.0, "rays": 32,
                                     "kinematics": "holonomic", "max_angular_speed": 6.0, "wheel_base": 0.0,
