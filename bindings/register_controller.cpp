@@ -1,101 +1,59 @@
-// Controllers and their parameter registry, by name.
+// Controllers by kind, from the registry (registry.hpp): kinds, their parameter tables, terms and
+// events. Each value's Python type is checked here; its range by the registry, once.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "swarmnav/control/behaviours.hpp"
-#include "swarmnav/control/controller_params.hpp"
-#include "swarmnav/control/method_kinds.hpp"
-#include "swarmnav/control/paper_controller.hpp"
-#include "swarmnav/control/target_controller.hpp"
+#include "swarmnav/control/registry.hpp"
 
 namespace py = pybind11;
 using namespace swarmnav;
 
 namespace {
 
-const char* kindName(ParamInfo::Kind k) {
-  switch (k) {
-    case ParamInfo::Bool: return "bool";
-    case ParamInfo::Choice: return "choice";
+const char* typeName(ParameterSpec::Type t) {
+  switch (t) {
+    case ParameterSpec::Bool: return "bool";
+    case ParameterSpec::Choice: return "choice";
+    case ParameterSpec::Int: return "int";
     default: return "float";
   }
 }
 
-py::object toPython(const ParamInfo& p, double v) {
-  if (p.kind == ParamInfo::Bool) return py::bool_(v != 0.0);
-  if (p.kind == ParamInfo::Choice) return py::str(p.choices.at(static_cast<std::size_t>(v)));
+py::object toPython(const ParameterSpec& p, double v) {
+  if (p.type == ParameterSpec::Bool) return py::bool_(v != 0.0);
+  if (p.type == ParameterSpec::Choice) return py::str(p.choices.at(static_cast<std::size_t>(v)));
+  if (p.type == ParameterSpec::Int) return py::int_(static_cast<long>(v));
   return py::float_(v);
 }
 
-const ParamInfo& info(const std::string& name) {
-  for (const auto& p : controllerParameters())
-    if (p.name == name) return p;
-  throw std::invalid_argument("controller." + name + ": unknown controller parameter");
-}
-
-/// The paper controller's parameters from a {name: value} mapping (bools, floats, choice names).
-ControllerParams buildParams(const py::dict& values) {
-  ControllerParams params{};
-  for (auto item : values) {
-    const std::string name = py::str(item.first);
-    const ParamInfo& p = info(name);
-    py::handle v = item.second;
-    double x = 0.0;
-    if (p.kind == ParamInfo::Choice) {
-      if (!py::isinstance<py::str>(v))
-        throw std::invalid_argument("controller." + name + ": must be one of the names listed for it");
-      const std::string s = py::str(v);
-      auto it = std::find(p.choices.begin(), p.choices.end(), s);
-      if (it == p.choices.end()) {
-        std::string all;
-        for (const auto& c : p.choices) all += (all.empty() ? "" : ", ") + c;
-        throw std::invalid_argument("controller." + name + ": '" + s + "' is not one of " + all);
-      }
-      x = static_cast<double>(it - p.choices.begin());
-    } else if (p.kind == ParamInfo::Bool) {
-      if (!py::isinstance<py::bool_>(v)) throw std::invalid_argument("controller." + name + ": must be true or false");
-      x = v.cast<bool>() ? 1.0 : 0.0;
-    } else {
-      if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
-        throw std::invalid_argument("controller." + name + ": must be a number");
-      x = v.cast<double>();
-    }
-    setParameter(params, name, x);
-  }
-  return params;
-}
-
-const char* typeName(MethodParameter::Type t) {
-  switch (t) {
-    case MethodParameter::Bool: return "bool";
-    case MethodParameter::Choice: return "choice";
-    case MethodParameter::Int: return "int";
-    default: return "float";
-  }
-}
-
-/// A method kind's {name: value} mapping as (name, number) pairs: bools 0/1, choices by index.
-std::vector<std::pair<std::string, double>> methodValues(const std::string& kind, const py::dict& values) {
-  const auto& table = methodParameters(kind);
+/// A {name: value} mapping (bools, numbers, choice names) as the registry's (name, number) pairs.
+std::vector<std::pair<std::string, double>> toValues(const ControllerKind& kind, const py::dict& values) {
   std::vector<std::pair<std::string, double>> out;
   for (auto item : values) {
     const std::string name = py::str(item.first);
     py::handle v = item.second;
-    const MethodParameter* p = nullptr;
-    for (const auto& row : table)
-      if (row.name == name) p = &row;
-    if (!p) throw std::invalid_argument("controller." + name + ": unknown parameter of controller kind " + kind);
+    const ParameterSpec* p = findParameter(kind, name);
+    if (!p) {  // the registry says so (or that the kind takes none)
+      out.emplace_back(name, 0.0);
+      continue;
+    }
     double x = 0.0;
-    if (p->type == MethodParameter::Choice) {
+    if (p->type == ParameterSpec::Choice) {
       if (!py::isinstance<py::str>(v))
         throw std::invalid_argument("controller." + name + ": must be one of the names listed for it");
       const std::string s = py::str(v);
       auto it = std::find(p->choices.begin(), p->choices.end(), s);
-      if (it == p->choices.end()) throw std::invalid_argument("controller." + name + ": '" + s + "' is not a choice");
+      if (it == p->choices.end()) {
+        std::string all;
+        for (const auto& c : p->choices) all += (all.empty() ? "" : ", ") + c;
+        throw std::invalid_argument("controller." + name + ": '" + s + "' is not one of " + all);
+      }
       x = static_cast<double>(it - p->choices.begin());
-    } else if (p->type == MethodParameter::Bool) {
+    } else if (p->type == ParameterSpec::Bool) {
       if (!py::isinstance<py::bool_>(v)) throw std::invalid_argument("controller." + name + ": must be true or false");
       x = v.cast<bool>() ? 1.0 : 0.0;
     } else {
@@ -108,72 +66,45 @@ std::vector<std::pair<std::string, double>> methodValues(const std::string& kind
   return out;
 }
 
-py::object methodDefault(const MethodParameter& p) {
-  if (p.type == MethodParameter::Bool) return py::bool_(p.default_value != 0.0);
-  if (p.type == MethodParameter::Choice) return py::str(p.choices.at(static_cast<std::size_t>(p.default_value)));
-  if (p.type == MethodParameter::Int) return py::int_(static_cast<long>(p.default_value));
-  return py::float_(p.default_value);
+std::vector<std::string> termNames(const std::vector<TermInfo>& terms) {
+  std::vector<std::string> names;
+  for (const auto& t : terms) names.push_back(t.name);
+  return names;
+}
+
+std::vector<double> termSigns(const std::vector<TermInfo>& terms) {
+  std::vector<double> signs;
+  for (const auto& t : terms) signs.push_back(t.sign);
+  return signs;
 }
 
 }  // namespace
 
 void register_controller(py::module_& m) {
   py::class_<Controller, std::shared_ptr<Controller>>(m, "Controller", "A navigation controller (opaque).")
-      .def("event_names", &Controller::eventNames);
+      .def("event_names", &Controller::eventNames)
+      .def("term_names", [](const Controller& c) { return termNames(c.terms()); },
+           "Names of the force terms its decisions carry, in order.")
+      .def("term_signs", [](const Controller& c) { return termSigns(c.terms()); },
+           "The sign each term enters the force with (u = Σ sign·weight·term).");
 
   m.def("make_controller",
         [](const std::string& kind, const py::dict& values) -> std::shared_ptr<Controller> {
-          if (kind == "target_only") {
-            if (!values.empty()) throw std::invalid_argument("controller: target_only takes no parameters");
-            return std::make_shared<TargetController>();
-          }
-          if (isMethodKind(kind)) return makeMethodController(kind, methodValues(kind, values));
-          if (kind != "paper") {
-            std::string all = "paper, target_only";
-            for (const auto& k : methodKinds()) all += ", " + k;
-            throw std::invalid_argument("controller.kind: '" + kind + "' is not one of " + all);
-          }
-          return std::make_shared<PaperController>(buildParams(values));
+          return makeController(kind, toValues(controllerKind(kind), values));
         },
         py::arg("kind") = "paper", py::arg("params") = py::dict(),
-        "Makes a controller: kind 'paper' (default), 'target_only', or a comparison method "
-        "(orca, social_force, bug2, potential_field).");
+        "Makes a controller of a registered kind (controller_kinds()) with parameter overrides.");
 
-  m.def("controller_kinds",
-        []() {
-          std::vector<std::string> kinds = {"paper"};
-          for (const auto& k : methodKinds()) kinds.push_back(k);
-          kinds.push_back("target_only");
-          return kinds;
-        },
-        "Every controller kind, the default first.");
+  m.def("controller_kinds", []() { return controllerKindNames(); }, "Every controller kind, the default first.");
 
   m.def("controller_parameters",
         [](const std::string& kind) {
           py::list out;
-          if (kind == "target_only") return out;
-          if (isMethodKind(kind)) {
-            for (const auto& p : methodParameters(kind)) {
-              py::dict d;
-              d["name"] = p.name;
-              d["kind"] = typeName(p.type);
-              d["default"] = methodDefault(p);
-              d["unit"] = p.unit;
-              d["choices"] = p.choices;
-              d["min"] = p.min;
-              d["max"] = p.max;
-              d["description"] = p.description;
-              out.append(d);
-            }
-            return out;
-          }
-          if (kind != "paper") throw std::invalid_argument("controller.kind: '" + kind + "' is not a controller kind");
-          const ControllerParams defaults{};
-          for (const auto& p : controllerParameters()) {
+          for (const auto& p : controllerKind(kind).parameters) {
             py::dict d;
             d["name"] = p.name;
-            d["kind"] = kindName(p.kind);
-            d["default"] = toPython(p, p.get(defaults));
+            d["kind"] = typeName(p.type);
+            d["default"] = toPython(p, p.default_value);
             d["unit"] = p.unit;
             d["choices"] = p.choices;
             d["min"] = p.min;
@@ -183,10 +114,16 @@ void register_controller(py::module_& m) {
           }
           return out;
         },
-        py::arg("kind") = "paper", "Every controller parameter: name, kind, default, unit, range, description.");
+        py::arg("kind") = "paper", "A kind's parameters: name, kind, default, unit, choices, range, description.");
 
-  m.def("controller_event_names", []() { return swarmnav::eventNames(); },
-        "Names of the priority events, in order of precedence.");
+  m.def("controller_description", [](const std::string& kind) { return controllerKind(kind).description; },
+        py::arg("kind") = "paper", "One line about the kind.");
+  m.def("controller_terms", [](const std::string& kind) { return termNames(controllerKind(kind).terms); },
+        py::arg("kind") = "paper", "Names of the kind's force terms, in the order of its decisions' term table.");
+  m.def("controller_term_signs", [](const std::string& kind) { return termSigns(controllerKind(kind).terms); },
+        py::arg("kind") = "paper", "The sign each of the kind's terms enters the force with.");
+  m.def("controller_event_names", [](const std::string& kind) { return controllerKind(kind).events; },
+        py::arg("kind") = "paper", "Names of the kind's events (the paper's: in order of precedence).");
   m.def("phi", [](double n, double a, double b, double c) { return phi(n, PhiShape{a, b, c}); },
         py::arg("n"), py::arg("a") = 3.0, py::arg("b") = 45.0, py::arg("c") = 1.807, "φ(n) of eq. 4.");
   m.def("phi_derivative", [](double n, double a, double b, double c) { return phiDerivative(n, PhiShape{a, b, c}); },

@@ -321,11 +321,29 @@ void register_world(py::module_& m) {
         const py::ssize_t f = w.frameEvents().empty() ? 0 : w.frameCount();
         const py::ssize_t n = w.robotCount();
         d["event"] = copyArray(w.frameEvents(), {f, n});
-        d["weights"] = copyArray(w.frameWeights(), {f, n, 4});
-        d["terms"] = copyArray(w.frameTerms(), {f, n, 4, 2});
+        const auto table = w.terms();
+        const py::ssize_t t = static_cast<py::ssize_t>(table.size());
+        d["weights"] = copyArray(w.frameWeights(), {f, n, t});
+        d["terms"] = copyArray(w.frameTerms(), {f, n, t, 2});
         d["force"] = copyArray(w.frameForces(), {f, n, 2});
+        std::vector<std::string> names;
+        std::vector<double> signs;
+        for (const auto& term : table) names.push_back(term.name), signs.push_back(term.sign);
+        d["term_names"] = names;
+        d["term_signs"] = copyArray(signs, {t});
         return d;
-      }), "Per frame and robot: event index, weights (α β γ δ), terms (target, group, obstacle, damping), force.")
+      }), "Per frame and robot: event index, weights and unweighted terms (in the order of term_names, each "
+          "entering the force with its sign in term_signs: u = Σ sign·weight·term), force.")
+      .def_property_readonly("term_names", guard([](const World& w) {
+        std::vector<std::string> names;
+        for (const auto& t : w.terms()) names.push_back(t.name);
+        return names;
+      }), "The controller's force terms, in the order of the recorded weights and terms.")
+      .def_property_readonly("term_signs", guard([](const World& w) {
+        std::vector<double> signs;
+        for (const auto& t : w.terms()) signs.push_back(t.sign);
+        return signs;
+      }), "The sign each term enters the force with: u = Σ sign·weight·term.")
       .def("recording_bytes", guard([](const World& w, std::int64_t steps) {
         if (steps < 0) throw std::invalid_argument("recording_bytes: steps must be >= 0");
         return w.recordingBytes(steps);
@@ -355,15 +373,15 @@ void register_world(py::module_& m) {
         return d;
       }), py::arg("robot"), "Robot i's perception record at the current state (neighbours: offset, relative velocity).")
       .def("memory", guard([](const World& w, int i) {
-        const auto& ms = w.memories();
-        if (i < 0 || i >= static_cast<int>(ms.size())) throw std::out_of_range("robot index out of range (or not started)");
-        const RobotMemory& m = ms[i];
+        const ControllerMemory* memory = w.controllerMemory();
+        if (!memory || i < 0 || i >= memory->size())
+          throw std::out_of_range("robot index out of range (or not started)");
         py::dict d;
-        d["avoid_side"] = m.avoid_side;
-        d["trapped"] = m.trapped;
-        d["arrived"] = m.arrived;
-        d["average_speed"] = m.average_speed;
-        d["since_progress"] = m.since_progress;
+        for (const MemoryField& f : memory->fields(i)) {
+          if (f.kind == MemoryField::Bool) d[f.name.c_str()] = f.value != 0.0;
+          else if (f.kind == MemoryField::Int) d[f.name.c_str()] = static_cast<long long>(f.value);
+          else d[f.name.c_str()] = f.value;
+        }
         return d;
-      }), py::arg("robot"));
+      }), py::arg("robot"), "Robot i's memory: the fields its controller kind shows.");
 }

@@ -27,7 +27,7 @@ add_library(swarmnav_control STATIC
   src/control/social_force.cpp
   src/control/potential_field.cpp
   src/control/bug.cpp
-  src/control/method_kinds.cpp
+  src/control/registry.cpp
   src/control/orca_controller.cpp
   src/control/social_force_controller.cpp
   src/control/potential_field_controller.cpp

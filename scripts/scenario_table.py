@@ -18,8 +18,10 @@ import concurrent.futures as cf
 import sys
 from pathlib import Path
 
-CONTROLLERS = {k: ([] if k == "paper" else [f"controller.kind={k}"])
-               for k in ("paper", "orca", "social_force", "bug2", "potential_field", "target_only")}
+from swarmnav import _core
+
+# Every kind of the engine's registry, and the ablation.
+CONTROLLERS = {k: ([] if k == "paper" else [f"controller.kind={k}"]) for k in _core.controller_kinds()}
 # The paper's controller with clustering, F_perp, F_g and the priority system off.
 CONTROLLERS["ablation"] = ["controller.use_clustering=false", "controller.use_perpendicular=false",
                            "controller.use_gyroscopic=false", "controller.use_priority=false",

@@ -24,7 +24,7 @@
 #include "swarmnav/control/paper_controller.hpp"
 #include "swarmnav/control/target_controller.hpp"
 #include "engine/world.hpp"
-#include "swarmnav/control/method_kinds.hpp"
+#include "swarmnav/control/registry.hpp"
 
 namespace {
 
@@ -135,7 +135,7 @@ Options parse(int argc, char** argv) {
     else if (flag == "--converge") o.converge = true;
     else if (flag == "--controller") {
       const std::string c = value();
-      if (c != "paper" && c != "target" && !isMethodKind(c))
+      if (c != "target" && !isControllerKind(c))
         usageError("--controller: expected paper, target, orca, social_force, bug2 or potential_field, got '" + c + "'");
       o.controller = c;
     }
@@ -267,7 +267,7 @@ int main(int argc, char** argv) {
     world.checkStart();
     if (o.controller == "target") world.setController(std::make_shared<TargetController>());
     else if (o.controller == "paper") world.setController(std::make_shared<PaperController>());
-    else world.setController(makeMethodController(o.controller, {}));
+    else world.setController(makeController(o.controller));
 
     const std::uint64_t recording_estimate = world.recordingBytes(o.warmup + o.steps);
     using Clock = std::chrono::steady_clock;
@@ -324,7 +324,17 @@ int main(int argc, char** argv) {
         const int v[3] = {c.with_obstacle ? 1 : 0, c.a, c.b};
         state_hash = fnv(state_hash, v, sizeof v);
       }
-      for (const RobotMemory& m : world.memories()) {
+      // The memories as the paper's fields (a kind that keeps only a clock: the paper memory's
+      // start values and its clock, as when every kind shared the paper's memory type).
+      std::vector<PaperMemory> memories;
+      if (o.controller == "paper") {
+        memories = world.memoriesOf<PaperMemory>();
+      } else if (const ControllerMemory* cm = world.controllerMemory()) {
+        for (int i = 0; i < cm->size(); ++i)
+          for (const MemoryField& f : cm->fields(i))
+            if (f.name == "time") memories.emplace_back().time = f.value;
+      }
+      for (const PaperMemory& m : memories) {
         const double d[8] = {m.since_obstacle, m.average_speed, m.best_goal_distance, m.since_progress,
                              m.trap_goal_distance, m.trapped_time, m.time, static_cast<double>(m.avoid_side)};
         const int b[2] = {m.trapped ? 1 : 0, m.arrived ? 1 : 0};

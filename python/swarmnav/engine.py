@@ -73,6 +73,7 @@ def _collect(scenario: Scenario, world, wall_time: float, interrupted: bool, int
     intro = world.frame_introspection() if introspection else None
     if intro is not None:
         intro["event_names"] = np.array(world.event_names)
+        intro["term_names"] = np.array(intro["term_names"], dtype=str)
     velocities = world.frame_velocities()
     headings = world.frame_headings()
     return Result(

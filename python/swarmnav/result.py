@@ -16,7 +16,6 @@ from . import atomic
 from .scenario import Scenario, parse_scenario
 from .world import build_world
 
-TERM_NAMES = ("target", "group", "obstacle", "damping")
 #: Files the product writes into a run folder besides the run's own data: an older run's copies
 #: are removed when a new run is saved, so that a folder never shows one run's data with another
 #: run's pictures (other files in the folder are left alone).
@@ -31,9 +30,10 @@ class Result:
     ``positions`` is frames × robots × 2 (frames every ``world.record_every`` steps, frame 0 =
     start), ``times`` the frame times in s, ``arrival_step`` the step each robot first arrived
     (−1: never), ``collisions`` a K×4 array (step, with_obstacle, robot, other robot or obstacle).
-    ``introspection`` (when asked for) maps ``event`` (F×N), ``weights`` (F×N×4: α β γ δ),
-    ``terms`` (F×N×4×2: target, group, obstacle, damping, unweighted), ``force`` (F×N×2) and
-    ``event_names``.
+    ``introspection`` (when asked for) maps ``event`` (F×N), ``weights`` (F×N×T) and ``terms``
+    (F×N×T×2, unweighted) for the T force terms of the controller's term table, ``term_names``
+    and ``term_signs`` (T: u = Σ sign·weight·term; the paper's: target, group, obstacle and
+    damping with −1), ``force`` (F×N×2) and ``event_names``.
     """
 
     scenario: Scenario
@@ -83,9 +83,18 @@ class Result:
             arrays["headings"] = self.headings
         atomic.write_npz(out / "trajectory.npz", **arrays)
         if self.introspection is not None:
-            atomic.write_npz(out / "introspection.npz", term_names=np.array(TERM_NAMES), **self.introspection)
+            atomic.write_npz(out / "introspection.npz", **self.introspection)
         atomic.write_json(out / "scenario.json", self.scenario.to_dict())
         atomic.write_json(out / "metrics.json", self.metrics)  # last: its presence marks a complete run
+
+
+def _kind_term_signs(scenario: Scenario) -> Optional[list]:
+    """The term signs of the scenario's controller kind, from the engine's registry (for run
+    folders written before introspection.npz held them)."""
+    from . import _core
+
+    kind = scenario.controller.get("kind", "paper")
+    return list(_core.controller_term_signs(kind)) if kind in _core.controller_kinds() else None
 
 
 def load_run(run_dir) -> Result:
@@ -112,7 +121,7 @@ def load_run(run_dir) -> Result:
     intro = None
     if (d / "introspection.npz").is_file():
         intro = rf.check_introspection(rf.read_npz(d / "introspection.npz"), d / "introspection.npz", frames,
-                                       traj["positions"].shape[1])
+                                       traj["positions"].shape[1], _kind_term_signs(scenario))
     return Result(scenario=scenario, metrics=metrics, times=traj["times"], positions=traj["positions"],
                   velocities=traj.get("velocities"), arrival_step=traj["arrival_step"],
                   collisions=traj["collisions"], introspection=intro, headings=traj.get("headings"))

@@ -200,8 +200,9 @@ def check_trajectory(z: dict, path: Path, robots: int) -> dict:
     return out
 
 
-def check_introspection(z: dict, path: Path, frames: int, robots: int) -> dict:
-    """introspection.npz's arrays, with the trajectory's frame and robot counts."""
+def check_introspection(z: dict, path: Path, frames: int, robots: int, default_signs=None) -> dict:
+    """introspection.npz's arrays, with the trajectory's frame and robot counts. ``default_signs``:
+    the term signs of a file written before they were saved (the controller kind's)."""
     names = z.get("event_names")
     if names is None or names.ndim != 1 or names.dtype.kind not in "US":
         raise RunFolderError(path, "event_names", "must be a list of names")
@@ -211,9 +212,16 @@ def check_introspection(z: dict, path: Path, frames: int, robots: int) -> dict:
                                             "the two files are not of the same run")
     if event.size and (event.min() < 0 or event.max() >= len(names)):
         raise RunFolderError(path, "event", f"holds event numbers outside 0..{len(names) - 1}")
-    out = {"event": event, "event_names": names,
-           "weights": _array(z, path, "weights", (frames, robots, 4), "f"),
-           "terms": _array(z, path, "terms", (frames, robots, 4, 2), "f"),
+    terms = z.get("term_names")
+    if terms is None or terms.ndim != 1 or (terms.size and terms.dtype.kind not in "US"):
+        raise RunFolderError(path, "term_names", "must be a list of names (the controller's force terms)")
+    t = len(terms)
+    signs = _array(z, path, "term_signs", (t,), "f") if "term_signs" in z else default_signs
+    if signs is None or len(signs) != t:
+        raise RunFolderError(path, "term_signs", f"must hold one sign per force term ({t})")
+    out = {"event": event, "event_names": names, "term_names": terms, "term_signs": np.asarray(signs, np.float64),
+           "weights": _array(z, path, "weights", (frames, robots, t), "f"),
+           "terms": _array(z, path, "terms", (frames, robots, t, 2), "f"),
            "force": _array(z, path, "force", (frames, robots, 2), "f")}
     return out
 

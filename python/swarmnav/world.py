@@ -7,7 +7,7 @@ from typing import Optional
 import numpy as np
 
 from ._engine import core
-from .scenario import CONTROLLER_KINDS, Scenario, ScenarioError
+from .scenario import DEFAULT_KIND, Scenario, ScenarioError
 from .scenario.robot_models import robot_models
 
 
@@ -15,7 +15,7 @@ def controller_config(scenario: Scenario) -> tuple[str, dict]:
     """Splits the scenario's ``controller:`` section into (kind, parameter overrides). The loader
     checked the kind; the engine checks it again when it builds the controller."""
     params = dict(scenario.controller)
-    kind = params.pop("kind", CONTROLLER_KINDS[0])
+    kind = params.pop("kind", DEFAULT_KIND)
     return kind, params
 
 

@@ -1,5 +1,4 @@
 // Bug2 as a controller kind; its memory (m-line, hit point, mode) lives in the robot's own memory.
-#include "method_controllers.hpp"
 #include "param_table.hpp"
 #include "swarmnav/control/bug.hpp"
 
@@ -32,20 +31,21 @@ std::vector<ParamRow<BugParams>> rows() {
   };
 }
 
-class BugController final : public Controller {
+class BugController final : public ControllerWithMemory<BugController, Bug2Memory> {
  public:
   explicit BugController(const BugParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, RobotMemory& memory) const override {
+  Decision decide(const Perception& pc, Bug2Memory& memory) const {
     memory.time += pc.dt;
     const BugOutcome o = bugStep(pc, memory.bug, p_);
     Decision d;
-    d.terms[int(o.following ? Term::Obstacle : Term::Target)] = o.tracking;
-    d.terms[int(Term::Group)] = o.repulsion;
+    d.terms[int(o.following ? PaperTerm::Obstacle : PaperTerm::Target)] = o.tracking;
+    d.terms[int(PaperTerm::Group)] = o.repulsion;
     d.weights = {1.0, 1.0, 1.0, 0.0};
     d.force = o.force;
     d.event = o.left_boundary ? 2 : (o.following ? 1 : 0);
     return d;
   }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
   std::vector<std::string> eventNames() const override { return {"go_to_goal", "follow_boundary", "leave"}; }
 
  private:
@@ -54,10 +54,9 @@ class BugController final : public Controller {
 
 }  // namespace
 
-std::vector<MethodParameter> bugParameters() { return tableInfo(rows()); }
-
-std::shared_ptr<Controller> makeBugController(const ParameterValues& values) {
-  return std::make_shared<BugController>(applyParameters(rows(), "bug2", values));
+ControllerKind bug2Kind() {
+  return kindFromRows<BugController>(
+      "bug2", "Bug2 (Lumelsky & Stepanov 1987) with robot repulsion and a wall guard", rows());
 }
 
 }  // namespace swarmnav

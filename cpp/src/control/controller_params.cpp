@@ -211,15 +211,23 @@ const std::vector<ParamInfo>& controllerParameters() {
   return registry;
 }
 
+ParameterSpec parameterSpec(const ParamInfo& p, const ControllerParams& defaults) {
+  ParameterSpec s;
+  s.name = p.name;
+  s.unit = p.unit;
+  s.description = p.description;
+  s.type = p.kind == ParamInfo::Bool ? ParameterSpec::Bool
+           : p.kind == ParamInfo::Choice ? ParameterSpec::Choice : ParameterSpec::Float;
+  s.choices = p.choices;
+  s.min = p.min;
+  s.max = p.max;
+  s.default_value = p.get(defaults);
+  return s;
+}
+
 void setParameter(ControllerParams& params, const std::string& name, double value) {
   const ParamInfo& p = find(name);
-  if (!std::isfinite(value))
-    throw std::invalid_argument("controller." + name + ": must be finite");
-  if (value < p.min || value > p.max)
-    throw std::invalid_argument("controller." + name + ": " + std::to_string(value) + " is outside [" +
-                                std::to_string(p.min) + ", " + std::to_string(p.max) + "]");
-  if (p.kind != ParamInfo::Float && value != std::floor(value))
-    throw std::invalid_argument("controller." + name + ": must be a whole number");
+  checkParameter(parameterSpec(p, params), value);
   p.set(params, value);
 }
 

@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <cstring>
 
-#include "method_controllers.hpp"
 #include "param_table.hpp"
 #include "swarmnav/control/orca.hpp"
 
@@ -49,10 +48,10 @@ Vec2 hashedDirection(const Vec2& q) {
   return Vec2(std::cos(angle), std::sin(angle));
 }
 
-class OrcaController final : public Controller {
+class OrcaController final : public ControllerWithMemory<OrcaController, ClockMemory> {
  public:
   explicit OrcaController(const OrcaKindParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, RobotMemory& memory) const override {
+  Decision decide(const Perception& pc, ClockMemory& memory) const {
     thread_local std::vector<OrcaLine> lines, scratch;
     memory.time += pc.dt;
     Vec2 preferred = orcaPreferredVelocity(pc.position, pc.target, pc.max_speed, pc.dt);
@@ -60,13 +59,13 @@ class OrcaController final : public Controller {
     const OrcaOutcome o = orcaVelocity(pc, preferred, p_, lines, scratch);
     Decision d;
     d.force = (o.velocity - pc.velocity) / pc.dt;
-    d.terms[int(Term::Target)] = (preferred - pc.velocity) / pc.dt;  // what the goal alone asks for
-    d.terms[int(Term::Obstacle)] = (o.velocity - preferred) / pc.dt;  // ORCA's correction of it
+    d.terms[int(PaperTerm::Target)] = (preferred - pc.velocity) / pc.dt;  // what the goal alone asks for
+    d.terms[int(PaperTerm::Obstacle)] = (o.velocity - preferred) / pc.dt;  // ORCA's correction of it
     d.weights = {1.0, 0.0, 1.0, 0.0};
     d.event = o.infeasible ? 2 : (o.changed ? 1 : 0);
-    d.clusters = o.obstacle_lines;
     return d;
   }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
   std::vector<std::string> eventNames() const override { return {"free", "avoiding", "infeasible"}; }
 
  private:
@@ -75,10 +74,9 @@ class OrcaController final : public Controller {
 
 }  // namespace
 
-std::vector<MethodParameter> orcaParameters() { return tableInfo(rows()); }
-
-std::shared_ptr<Controller> makeOrcaController(const ParameterValues& values) {
-  return std::make_shared<OrcaController>(applyParameters(rows(), "orca", values));
+ControllerKind orcaKind() {
+  return kindFromRows<OrcaController>(
+      "orca", "ORCA: optimal reciprocal collision avoidance (RVO2-style linear programs, ray hits as static points)", rows());
 }
 
 }  // namespace swarmnav

@@ -1,6 +1,7 @@
 #include "swarmnav/control/paper_controller.hpp"
 
 #include <cmath>
+#include <memory>
 
 #include "swarmnav/control/behaviours.hpp"
 #include "swarmnav/control/clustering.hpp"
@@ -8,6 +9,8 @@
 #include "swarmnav/control/make_way.hpp"
 #include "swarmnav/control/obstacle_behaviour.hpp"
 #include "swarmnav/control/priority.hpp"
+#include "kinds.hpp"
+#include "param_table.hpp"
 
 namespace swarmnav {
 
@@ -15,7 +18,20 @@ PaperController::PaperController(const ControllerParams& params) : params_(param
 
 std::vector<std::string> PaperController::eventNames() const { return swarmnav::eventNames(); }
 
-Decision PaperController::decide(const Perception& p, RobotMemory& memory) const {
+std::vector<TermInfo> PaperController::terms() const { return paperTerms(); }
+
+void PaperController::virtualObstacles(const Perception& p, std::vector<VirtualObstacle>& out) const {
+  const ControllerParams& c = params_;
+  if (c.use_clustering) {
+    clusterObstacles(p.obstacles, c.cluster_threshold * M_PI / 180.0, c.cluster_averaging, c.cluster_distance, out,
+                     c.cluster_order);
+  } else {
+    out.clear();  // every hit is its own obstacle
+    for (const auto& r : p.obstacles) out.push_back({r.offset, r.offset, r.distance, 1});
+  }
+}
+
+Decision PaperController::decide(const Perception& p, PaperMemory& memory) const {
   const ControllerParams& c = params_;
   double nearest = 1e300;
   for (const auto& r : p.obstacles) nearest = std::min(nearest, r.distance);
@@ -53,23 +69,23 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
 
   Decision d;
   d.event = static_cast<int>(event);
-  d.weights = {w.alpha, w.beta, w.gamma, w.delta};
+  d.weights[0] = w.alpha, d.weights[1] = w.beta, d.weights[2] = w.gamma, d.weights[3] = w.delta;
   if (c.use_target) {
     if (memory.arrived && c.use_priority && mapped) {
       // Arrived: step out of the lane of any robot farther out, and otherwise drift further in,
       // so the goal fills from its centre and its rim stays free for those still coming.
       const Vec2 aside = laneYield(p, c.yield_lane);
-      d.terms[int(Term::Target)] = c.u_max * clampNorm(aside, 1.0) + c.arrived_drift * targetForce(p.position, p.target, c.u_max);
+      d.terms[int(PaperTerm::Target)] = c.u_max * clampNorm(aside, 1.0) + c.arrived_drift * targetForce(p.position, p.target, c.u_max);
     } else if (memory.arrived && c.use_priority) {
-      d.terms[int(Term::Target)] =
+      d.terms[int(PaperTerm::Target)] =
           makeRoomForce(p.position, p.target, p.goal_radius + c.arrived_clearance, c.arrived_band, c.u_max);
     } else if (mapped) {
       // eq. 2's magnitude, towards the aim; bent right when someone comes the other way.
       // (Not near the goal: there the arrived robots move about, and they make way themselves.)
       const Vec2 heading = in.near_goal ? aim_unit : keepRight(p, aim_unit, c.keep_right, c.yield_lane);
-      d.terms[int(Term::Target)] = targetForce(p.position, p.target, c.u_max).norm() * heading;
+      d.terms[int(PaperTerm::Target)] = targetForce(p.position, p.target, c.u_max).norm() * heading;
     } else {
-      d.terms[int(Term::Target)] = targetForce(p.position, p.target, c.u_max);  // eq. 2
+      d.terms[int(PaperTerm::Target)] = targetForce(p.position, p.target, c.u_max);  // eq. 2
     }
   }
   if (c.use_group) {
@@ -85,23 +101,33 @@ Decision PaperController::decide(const Perception& p, RobotMemory& memory) const
       }
       group = Span<NeighbourReading>{kept.data(), kept.size()};
     }
-    d.terms[int(Term::Group)] = groupForce(group, c.group_phi, c.d_formation, c.c1, c.group_law);
+    d.terms[int(PaperTerm::Group)] = groupForce(group, c.group_phi, c.d_formation, c.c1, c.group_law);
   }
   if (c.use_obstacle && !p.obstacles.empty()) {
     thread_local std::vector<VirtualObstacle> virtuals;
-    if (c.use_clustering) {
-      clusterObstacles(p.obstacles, c.cluster_threshold * M_PI / 180.0, c.cluster_averaging, c.cluster_distance,
-                       virtuals, c.cluster_order);
-    } else {
-      virtuals.clear();  // every hit is its own obstacle
-      for (const auto& r : p.obstacles) virtuals.push_back({r.offset, r.offset, r.distance, 1});
-    }
-    d.clusters = static_cast<int>(virtuals.size());
-    d.terms[int(Term::Obstacle)] = obstacleForce(virtuals, p, memory.avoid_side, follow_wall, aim_unit, c).total();
+    virtualObstacles(p, virtuals);
+    d.terms[int(PaperTerm::Obstacle)] = obstacleForce(virtuals, p, memory.avoid_side, follow_wall, aim_unit, c).total();
   }
-  d.terms[int(Term::Damping)] = p.velocity;
+  d.terms[int(PaperTerm::Damping)] = p.velocity;
   d.force = w.alpha * d.terms[0] + w.beta * d.terms[1] + w.gamma * d.terms[2] - w.delta * d.terms[3];  // eq. 1
   return d;
+}
+
+ControllerKind paperKind() {
+  ControllerKind k;
+  k.name = "paper";
+  k.description = "the paper's controller: target, group and obstacle terms weighted by the priority system";
+  const ControllerParams defaults{};
+  for (const ParamInfo& p : controllerParameters()) k.parameters.push_back(parameterSpec(p, defaults));
+  k.terms = paperTerms();
+  k.events = swarmnav::eventNames();
+  k.make = [](const ParameterValues& values) -> std::shared_ptr<Controller> {
+    ControllerParams c{};
+    const auto& table = controllerParameters();
+    for (std::size_t i = 0; i < table.size(); ++i) table[i].set(c, values.at(i));
+    return std::make_shared<PaperController>(c);
+  };
+  return k;
 }
 
 }  // namespace swarmnav

@@ -1,5 +1,4 @@
 // The fair potential field as a controller kind.
-#include "method_controllers.hpp"
 #include "param_table.hpp"
 #include "swarmnav/control/potential_field.hpp"
 
@@ -27,26 +26,26 @@ std::vector<ParamRow<PotentialFieldParams>> rows() {
   };
 }
 
-class PotentialFieldController final : public Controller {
+class PotentialFieldController final : public ControllerWithMemory<PotentialFieldController, ClockMemory> {
  public:
   explicit PotentialFieldController(const PotentialFieldParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, RobotMemory& memory) const override {
+  Decision decide(const Perception& pc, ClockMemory& memory) const {
     thread_local std::vector<ObstacleReading> walls;
     memory.time += pc.dt;
     const PotentialFieldTerms t = potentialField(pc, p_, walls);
     Decision d;
-    d.terms[int(Term::Target)] = t.attraction;
-    d.terms[int(Term::Group)] = t.robots;
-    d.terms[int(Term::Obstacle)] = t.obstacles;
-    d.terms[int(Term::Damping)] = pc.velocity;
+    d.terms[int(PaperTerm::Target)] = t.attraction;
+    d.terms[int(PaperTerm::Group)] = t.robots;
+    d.terms[int(PaperTerm::Obstacle)] = t.obstacles;
+    d.terms[int(PaperTerm::Damping)] = pc.velocity;
     d.weights = {1.0, 1.0, 1.0, p_.damping};
     d.force = t.attraction + t.robots + t.obstacles + t.damping;
-    d.clusters = static_cast<int>(walls.size());
     const bool stopped = t.attraction.squaredNorm() == 0.0;
     const bool repelled = t.robots.squaredNorm() > 0.0 || t.obstacles.squaredNorm() > 0.0;
     d.event = stopped ? 2 : (repelled ? 1 : 0);
     return d;
   }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
   std::vector<std::string> eventNames() const override { return {"free", "repelled", "stopped"}; }
 
  private:
@@ -55,10 +54,9 @@ class PotentialFieldController final : public Controller {
 
 }  // namespace
 
-std::vector<MethodParameter> potentialFieldParameters() { return tableInfo(rows()); }
-
-std::shared_ptr<Controller> makePotentialFieldController(const ParameterValues& values) {
-  return std::make_shared<PotentialFieldController>(applyParameters(rows(), "potential_field", values));
+ControllerKind potentialFieldKind() {
+  return kindFromRows<PotentialFieldController>(
+      "potential_field", "the fair potential field: attraction, Khatib repulsion of ray hits and neighbours, damping", rows());
 }
 
 }  // namespace swarmnav

@@ -17,7 +17,7 @@ Event selectEvent(const EventInputs& in, const ControllerParams& params) {
   return Event::Free;
 }
 
-void updateMemory(RobotMemory& m, const Perception& p, double nearest_obstacle, const ControllerParams& params) {
+void updateMemory(PaperMemory& m, const Perception& p, double nearest_obstacle, const ControllerParams& params) {
   const double dt = p.dt;
   m.time += dt;
   m.average_speed += (p.velocity.norm() - m.average_speed) * std::min(1.0, dt / params.speed_average_time);

@@ -1,5 +1,4 @@
 // The social force model as a controller kind: f_i is the force (unit mass).
-#include "method_controllers.hpp"
 #include "param_table.hpp"
 #include "swarmnav/control/social_force.hpp"
 
@@ -30,23 +29,23 @@ std::vector<ParamRow<SocialForceParams>> rows() {
   };
 }
 
-class SocialForceController final : public Controller {
+class SocialForceController final : public ControllerWithMemory<SocialForceController, ClockMemory> {
  public:
   explicit SocialForceController(const SocialForceParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, RobotMemory& memory) const override {
+  Decision decide(const Perception& pc, ClockMemory& memory) const {
     thread_local std::vector<ObstacleReading> walls;
     memory.time += pc.dt;
     const SocialForceTerms t = socialForce(pc, p_, walls);
     Decision d;
-    d.terms[int(Term::Target)] = t.driving;
-    d.terms[int(Term::Group)] = t.robots;
-    d.terms[int(Term::Obstacle)] = t.walls;
+    d.terms[int(PaperTerm::Target)] = t.driving;
+    d.terms[int(PaperTerm::Group)] = t.robots;
+    d.terms[int(PaperTerm::Obstacle)] = t.walls;
     d.weights = {1.0, 1.0, 1.0, 0.0};
     d.force = t.driving + t.robots + t.walls;
-    d.clusters = static_cast<int>(walls.size());
     d.event = walls.empty() ? (pc.neighbours.empty() ? 0 : 1) : 2;
     return d;
   }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
   std::vector<std::string> eventNames() const override { return {"free", "robots_in_view", "walls_in_view"}; }
 
  private:
@@ -55,10 +54,9 @@ class SocialForceController final : public Controller {
 
 }  // namespace
 
-std::vector<MethodParameter> socialForceParameters() { return tableInfo(rows()); }
-
-std::shared_ptr<Controller> makeSocialForceController(const ParameterValues& values) {
-  return std::make_shared<SocialForceController>(applyParameters(rows(), "social_force", values));
+ControllerKind socialForceKind() {
+  return kindFromRows<SocialForceController>(
+      "social_force", "the social force model (Helbing, Farkas & Vicsek 2000)", rows());
 }
 
 }  // namespace swarmnav

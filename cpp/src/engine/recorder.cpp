@@ -1,5 +1,6 @@
 // Record: the trajectory frames (positions, velocities, float64 or float32) every record_every
-// steps, and with introspection the decisions behind each frame (event, weights, terms, force).
+// steps, and with introspection the decisions behind each frame (event, the weight and term of each
+// entry of the controller's term table, force).
 #include "engine/world_impl.hpp"
 
 namespace swarmnav {
@@ -24,11 +25,12 @@ void World::Impl::recordIntrospection() {
   if (!def.introspection || def.record_every <= 0 || step % def.record_every != 0) return;
   const int N = n();
   const bool fresh = step > 0;  // frame 0 has no decision behind it
+  const std::size_t T = terms.size();  // the controller's term table
   for (int i = 0; i < N; ++i) {
     const Decision d = fresh ? decisions[i] : Decision{};
     frame_event.push_back(static_cast<std::uint8_t>(d.event));
-    for (int t = 0; t < kTermCount; ++t) frame_weights.push_back(static_cast<float>(d.weights[t]));
-    for (int t = 0; t < kTermCount; ++t) {
+    for (std::size_t t = 0; t < T; ++t) frame_weights.push_back(static_cast<float>(d.weights[t]));
+    for (std::size_t t = 0; t < T; ++t) {
       frame_terms.push_back(static_cast<float>(d.terms[t].x()));
       frame_terms.push_back(static_cast<float>(d.terms[t].y()));
     }
@@ -58,7 +60,10 @@ std::uint64_t World::recordingBytes(std::int64_t steps) const {
   const std::uint64_t frames = static_cast<std::uint64_t>(to / k - from / k + (m.started ? 0 : 1));
   const std::uint64_t real = m.def.record_float32 ? 4 : 8;
   std::uint64_t per_robot = 2 * real + (m.def.record_velocities ? 2 * real : 0);
-  if (m.def.introspection) per_robot += 1 + 16 + 32 + 8;
+  if (m.def.introspection) {  // event, a float32 weight and term per entry of the term table, force
+    const std::uint64_t T = terms().size();
+    per_robot += 1 + 4 * T + 8 * T + 8;
+  }
   bool headings = m.record_headings;
   if (!m.started)
     for (const auto& r : m.robots) headings = headings || r.kinematics.kind == Kinematics::Unicycle;

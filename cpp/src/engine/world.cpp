@@ -25,12 +25,6 @@
 #include "engine/world_impl.hpp"
 
 namespace swarmnav {
-namespace {
-
-const char* kTermNames[kTermCount] = {"target", "group", "obstacle", "damping"};
-
-}  // namespace
-
 World::Impl::Scratch& World::Impl::threadScratch() {
   thread_local Scratch s;
   return s;
@@ -96,6 +90,8 @@ int World::addRobot(const RobotDef& r) {
 
 void World::setController(std::shared_ptr<const Controller> controller) {
   if (!controller) throw std::invalid_argument("setController: controller is null");
+  // The robots' memories and the recording's term table come from the controller at the start.
+  if (impl_->started) throw std::logic_error("setController: the world has already started");
   impl_->controller = std::move(controller);
 }
 
@@ -113,7 +109,8 @@ void World::Impl::start() {
   for (const auto& r : robots) cell = std::max({cell, r.vision_radius, 2 * r.radius});
   neighbours.resize(N);
   readings.resize(N);
-  memories.resize(N);
+  memory = controller->makeMemory(N);
+  terms = batch ? batch->terms() : controller->terms();
   decisions.resize(N);
   overlaps.resize(N);
   new_collisions.resize(N);
@@ -266,9 +263,9 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
   if (i != INT_MAX) {
     const Decision& d = decisions[i];
     std::string culprit = "the total";
-    for (int k = 0; k < kTermCount; ++k)
+    for (std::size_t k = 0; k < terms.size(); ++k)
       if (!finite(d.terms[k]) || !std::isfinite(d.weights[k])) {
-        culprit = std::string("term '") + kTermNames[k] + "' = " + str(d.terms[k]);
+        culprit = "term '" + terms[k].name + "' = " + str(d.terms[k]);
         break;
       }
     throw std::runtime_error("robot " + std::to_string(i) + " at step " + std::to_string(step + 1) +
@@ -282,7 +279,7 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
 }
 
 void World::Impl::decideRobot(int i) {
-  decisions[i] = controller->decide(perception(i, pos.data(), vel.data()), memories[i]);
+  decisions[i] = controller->decideRobot(perception(i, pos.data(), vel.data()), *memory, i);
 }
 
 void World::Impl::decideBatch() {
@@ -378,7 +375,12 @@ const PhaseTimes& World::phaseTimes() const { return impl_->times; }
 const RobotDef& World::robot(int i) const { return impl_->robots.at(i); }
 const ObstacleDef& World::obstacle(int i) const { return impl_->obstacles.at(i); }
 const std::vector<ObstaclePiece>& World::obstaclePieces() const { return impl_->pieces; }
-const std::vector<RobotMemory>& World::memories() const { return impl_->memories; }
+const ControllerMemory* World::controllerMemory() const { return impl_->memory.get(); }
+std::vector<TermInfo> World::terms() const {
+  const Impl& m = *impl_;
+  if (m.started) return m.terms;
+  return m.batch ? m.batch->terms() : m.controller->terms();
+}
 std::vector<std::string> World::eventNames() const {
   return impl_->batch ? std::vector<std::string>{"batch"} : impl_->controller->eventNames();
 }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -130,8 +131,14 @@ class World {
   const ObstacleDef& obstacle(int i) const;
   /// The convex pieces obstacles were split into (walls are several).
   const std::vector<ObstaclePiece>& obstaclePieces() const;
-  /// Each robot's memory (for introspection and tests).
-  const std::vector<RobotMemory>& memories() const;
+  /// The robots' memories, of the controller's own memory type; null before the start.
+  const ControllerMemory* controllerMemory() const;
+  /// The robots' memories as the controller kind's memory type M (e.g. PaperMemory); empty before
+  /// the start. @throws std::logic_error when the controller keeps another type.
+  template <class M>
+  const std::vector<M>& memoriesOf() const;
+  /// The force terms the controller's decisions carry (the recording's term table), in order.
+  std::vector<TermInfo> terms() const;
   /// Where the Box2D kinematic mirror holds the robots (float32, as Box2D stores them), N×2
   /// row-major; empty when robot_bodies is off or before the first step. For tests.
   std::vector<double> mirrorPositions() const;
@@ -161,8 +168,8 @@ class World {
   const std::vector<double>& frameHeadings() const;
   // Introspection, per frame and robot (empty unless WorldDef::introspection):
   const std::vector<std::uint8_t>& frameEvents() const;  ///< frames × N
-  const std::vector<float>& frameWeights() const;        ///< frames × N × 4 (α β γ δ)
-  const std::vector<float>& frameTerms() const;          ///< frames × N × 4 × 2 (unweighted terms)
+  const std::vector<float>& frameWeights() const;        ///< frames × N × T (T = terms().size())
+  const std::vector<float>& frameTerms() const;          ///< frames × N × T × 2 (unweighted terms)
   const std::vector<float>& frameForces() const;         ///< frames × N × 2 (u_i)
   /// Names of the controller's events.
   std::vector<std::string> eventNames() const;
@@ -176,5 +183,15 @@ class World {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+template <class M>
+const std::vector<M>& World::memoriesOf() const {
+  static const std::vector<M> none;
+  const ControllerMemory* memory = controllerMemory();
+  if (!memory) return none;
+  const auto* typed = dynamic_cast<const MemoryVector<M>*>(memory);
+  if (!typed) throw std::logic_error("memoriesOf: the controller keeps another memory type");
+  return typed->slots;
+}
 
 }  // namespace swarmnav

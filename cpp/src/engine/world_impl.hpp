@@ -116,7 +116,8 @@ struct World::Impl {
   std::vector<std::vector<ObstacleReading>> readings;
   std::map<int, std::vector<Vec2>> ray_tables;  // ray count → unit directions
   std::vector<const std::vector<Vec2>*> ray_table_of;
-  std::vector<RobotMemory> memories;
+  std::unique_ptr<ControllerMemory> memory;  // the robots' memories, made by the controller at the start
+  std::vector<TermInfo> terms;               // the controller's term table (recording, NaN guard)
   std::vector<Decision> decisions;
   NeighbourGrid grid;
   double cell = 1.0;

@@ -8,10 +8,11 @@ from .common import EXIT_OK, UsageError
 
 def cmd_compare(args) -> int:
     from ..scenario import traps
+    from .._engine import core
     from ..sweeps.compare import compare, main_kinds
 
     kinds = args.kinds.split(",") if args.kinds else list(main_kinds())
-    known = set(main_kinds()) | {"target_only"}
+    known = set(core.controller_kinds())
     bad = [k for k in kinds if k not in known]
     if bad:
         raise UsageError(f"--kinds: unknown controller kind {bad[0]!r}; known: {', '.join(sorted(known))}")

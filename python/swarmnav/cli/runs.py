@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from ..scenario.controller import CONTROLLER_KINDS
+from ..scenario.controller import engine_kinds
 from .common import EXIT_OK, UsageError, add_set, thread_count
 
 
@@ -144,6 +144,6 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("params", help="list the controller parameters with units and defaults")
-    p.add_argument("--kind", default="paper", choices=[k for k in CONTROLLER_KINDS if k != "python"])
+    p.add_argument("--kind", default="paper", choices=engine_kinds())
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_params)

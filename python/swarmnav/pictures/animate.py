@@ -24,7 +24,6 @@ from typing import Optional
 import numpy as np
 
 from . import plot as P
-from ..result import TERM_NAMES
 
 FORMATS = ("gif", "mp4")
 FORCE_SCALE = 0.5  # arrow length in m = FORCE_SCALE * sqrt(|force| in m/s²)
@@ -142,18 +141,19 @@ class _Scene:
             ax.add_collection(self.headings)
         self.arrows = None
         if forces:
-            from .insight import contributions, term_colours
+            from .insight import contributions, term_colours, term_names
 
-            self.contrib = contributions(result)  # F×N×4×2
-            term_colour = term_colours(TERM_NAMES)
+            self.contrib = contributions(result)  # F×N×T×2
+            names = term_names(result)
+            term_colour = term_colours(names)
             colours = [c for c in term_colour for _ in range(n)]
-            zeros = np.zeros(4 * n)
-            self.arrows = ax.quiver(np.tile(pos0[:, 0], 4), np.tile(pos0[:, 1], 4), zeros, zeros, color=colours,
-                                    angles="xy", scale_units="xy", scale=1.0, width=0.0035, headwidth=3.5,
+            zeros = np.zeros(len(names) * n)
+            self.arrows = ax.quiver(np.tile(pos0[:, 0], len(names)), np.tile(pos0[:, 1], len(names)), zeros, zeros,
+                                    color=colours, angles="xy", scale_units="xy", scale=1.0, width=0.0035, headwidth=3.5,
                                     headlength=4, headaxislength=3.5, zorder=8)
             from matplotlib.lines import Line2D
 
-            handles = [Line2D([], [], color=c, linewidth=2, label=name) for name, c in zip(TERM_NAMES, term_colour)]
+            handles = [Line2D([], [], color=c, linewidth=2, label=name) for name, c in zip(names, term_colour)]
             ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
                       title="force terms\n(length ∝ √|F|)", title_fontsize=7, borderaxespad=0.0)
         self.label = ax.set_title("", fontsize=9, loc="left")
@@ -181,9 +181,9 @@ class _Scene:
                             [P.OBSTACLE_FACE, P.OBSTACLE_EDGE, P.SIGHT_COLOUR, "black"] +
                             list(P.group_colours(len(result.scenario.groups))))
         if forces:
-            from .insight import term_colours
+            from .insight import term_colours, term_names
 
-            self.key_colours += term_colours(TERM_NAMES)
+            self.key_colours += term_colours(term_names(result))
 
     def update(self, f: int, speed: float) -> None:
         r = self.result
@@ -204,11 +204,11 @@ class _Scene:
             # A K×2×2 array is a sequence of K segments (matplotlib's stubs ask for a Sequence).
             self.sight.set_segments(typing.cast(typing.Any, P.sight_segments(p, r.sight_pairs(int(f)))))
         if self.arrows is not None:
-            c = self.contrib[f]  # N×4×2
+            c = self.contrib[f]  # N×T×2
             mag = np.linalg.norm(c, axis=-1)
             scale = FORCE_SCALE * np.sqrt(mag) / np.maximum(mag, 1e-12)
             vec = (c * scale[..., None]).transpose(1, 0, 2).reshape(-1, 2)
-            self.arrows.set_offsets(np.tile(p, (4, 1)))
+            self.arrows.set_offsets(np.tile(p, (c.shape[1], 1)))
             self.arrows.set_UVC(vec[:, 0], vec[:, 1])
         arrived = int(((self.arrival_frame >= 0) & (self.arrival_frame <= f)).sum())
         speed_text = f" · ×{speed:.3g}" if abs(speed - 1.0) > 1e-6 else ""

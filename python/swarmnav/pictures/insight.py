@@ -16,11 +16,9 @@ from typing import Optional
 import numpy as np
 
 from .plot import _pyplot, frame_of_step_array, save_figure
-from ..result import TERM_NAMES
 
-# Sign of each term in eq. 1: u = α·target + β·group + γ·obstacle − δ·damping.
-TERM_SIGNS = np.array([1.0, 1.0, 1.0, -1.0])
-# The pictures' colour of each force term (result.TERM_NAMES); a term not listed gets a spare.
+# The pictures' colour of each force term (by the names of the controller's term table); a term
+# not listed gets a spare.
 TERM_COLOURS = {"target": "#1a9850", "group": "#2166ac", "obstacle": "#d73027", "damping": "0.45"}
 WEIGHT_SYMBOLS = ("α", "β", "γ", "δ")
 
@@ -65,6 +63,16 @@ def event_colours(names) -> list[str]:
     return [EVENT_COLOURS.get(n) or next(spare) for n in names]
 
 
+def term_names(result) -> list[str]:
+    """The controller's force terms, in the order of ``introspection['weights']`` and ``['terms']``."""
+    return [str(n) for n in _intro(result)["term_names"]]
+
+
+def weight_symbols(count: int) -> list[str]:
+    """A symbol for the weight of each of ``count`` terms: the paper's α β γ δ, then on."""
+    return list(WEIGHT_SYMBOLS[:count]) + [f"w{k + 1}" for k in range(len(WEIGHT_SYMBOLS), count)]
+
+
 def term_colours(names) -> list[str]:
     """A matplotlib colour for each force term name (fixed for the known ones)."""
     spare = iter(_FALLBACK * 4)
@@ -72,11 +80,13 @@ def term_colours(names) -> list[str]:
 
 
 def contributions(result) -> np.ndarray:
-    """The weighted force terms as they enter eq. 1 (F×N×4×2, damping with its minus sign)."""
+    """The weighted force terms as they enter the force (F×N×T×2, each with its sign: the paper's
+    damping with −1)."""
     intro = _intro(result)
     w = np.asarray(intro["weights"], np.float64)
     terms = np.asarray(intro["terms"], np.float64)
-    return terms * (w * TERM_SIGNS)[..., None]
+    signs = np.asarray(intro["term_signs"], np.float64)
+    return terms * (w * signs)[..., None]
 
 
 def time_span(result) -> tuple[float, float]:
@@ -238,13 +248,15 @@ def force_terms(result, ax=None, *, max_frames: int = 1500):
     ax = _new_axes(ax, (10, 3.6))
     c = contributions(result)
     frames = np.arange(0, c.shape[0], _frame_stride(c.shape[0], max_frames))
-    mags = np.linalg.norm(c[frames], axis=-1)  # frames × N × 4
+    mags = np.linalg.norm(c[frames], axis=-1)  # frames × N × T
     active = _moving_mask(result, frames)
     t = result.times[frames]
-    for k, (name, colour) in enumerate(zip(TERM_NAMES, term_colours(TERM_NAMES))):
+    names = term_names(result)
+    symbols = weight_symbols(len(names))
+    for k, (name, colour) in enumerate(zip(names, term_colours(names))):
         mean, lo, hi = _bands(mags[:, :, k], active)
         ax.fill_between(t, lo, hi, color=colour, alpha=0.15, linewidth=0)
-        ax.plot(t, mean, color=colour, linewidth=1.5, label=f"{WEIGHT_SYMBOLS[k]}·{name}")
+        ax.plot(t, mean, color=colour, linewidth=1.5, label=f"{symbols[k]}·{name}")
     total = np.linalg.norm(np.asarray(_intro(result)["force"], np.float64)[frames], axis=-1)
     mean, _, _ = _bands(total, active)
     ax.plot(t, mean, color="black", linewidth=1.0, linestyle="--", label="total |u|")
@@ -265,9 +277,11 @@ def weights(result, ax=None, *, max_frames: int = 1500):
     frames = np.arange(0, w.shape[0], _frame_stride(w.shape[0], max_frames))
     active = _moving_mask(result, frames)
     t = result.times[frames]
-    for k, (name, colour) in enumerate(zip(TERM_NAMES, term_colours(TERM_NAMES))):
+    names = term_names(result)
+    symbols = weight_symbols(len(names))
+    for k, (name, colour) in enumerate(zip(names, term_colours(names))):
         mean, _, _ = _bands(w[frames, :, k], active)
-        ax.plot(t, mean, color=colour, linewidth=1.5, label=f"{WEIGHT_SYMBOLS[k]} ({name})")
+        ax.plot(t, mean, color=colour, linewidth=1.5, label=f"{symbols[k]} ({name})")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("weight")
     ax.set_xlim(*time_span(result))

@@ -27,7 +27,6 @@ from typing import Optional
 import numpy as np
 
 from . import plot as P
-from ..result import TERM_NAMES
 
 TEMPLATE = "replay.html"
 DATA_MARK = "__SWARMNAV_DATA__"
@@ -52,8 +51,9 @@ def _stride(total: int, per: int, budget: int) -> int:
 def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_frames: int = 40_000,
                 max_sight_robot_frames: int = 200_000, max_sight_pairs: int = 250_000) -> dict:
     """The JSON-ready dictionary the replay page reads (see the template for its use)."""
-    from .insight import WEIGHT_SYMBOLS, term_colours
+    from .insight import term_colours, term_names, weight_symbols
 
+    terms = term_names(result) if result.introspection is not None else []
     pos = result.positions
     frames_total, n = pos.shape[:2]
     stride = _stride(frames_total, n, max_robot_frames)
@@ -100,9 +100,9 @@ def replay_data(result, *, max_robot_frames: int = 300_000, max_intro_robot_fram
                        for s, w, a, b in result.collisions],
         "sight": _sight(result, frames, n, max_sight_robot_frames, max_sight_pairs),
         "intro": _introspection(result, frames, n, max_intro_robot_frames),
-        "terms": list(TERM_NAMES),
-        "term_colours": [_hex(c) for c in term_colours(TERM_NAMES)],
-        "weight_symbols": list(WEIGHT_SYMBOLS),
+        "terms": terms,
+        "term_colours": [_hex(c) for c in term_colours(terms)],
+        "weight_symbols": weight_symbols(len(terms)),
     }
     return data
 
@@ -153,9 +153,9 @@ def _introspection(result, frames: np.ndarray, n: int, budget: int) -> Optional[
         "event_colours": [_hex(c) for c in event_colours(names)],
         "event": np.asarray(intro["event"])[f].astype(int).ravel().tolist(),
         "weights": _ints(np.asarray(intro["weights"])[f], 1000),  # × 1000
-        "terms": _ints(np.asarray(intro["terms"])[f], 100),  # × 100, unweighted, F × N × 4 × 2
+        "terms": _ints(np.asarray(intro["terms"])[f], 100),  # × 100, unweighted, F × N × T × 2
         "force": _ints(np.asarray(intro["force"])[f], 100),  # × 100
-        "signs": [1, 1, 1, -1],  # eq. 1: u = α·target + β·group + γ·obstacle − δ·damping
+        "signs": [float(s) for s in intro["term_signs"]],  # u = Σ sign·weight·term (the paper's damping: −1)
     }
 
 

@@ -28,7 +28,7 @@ Layout choices the spec leaves open (documented here, tested in test_scenario.py
 from __future__ import annotations
 
 from . import geometry, traps
-from .controller import CONTROLLER_KINDS
+from .controller import DEFAULT_KIND, PYTHON_KIND, controller_kinds
 from .errors import ScenarioError, format_path
 from .limits import (
     BYTES_PER_ROBOT_FRAME,
@@ -46,13 +46,14 @@ from .strict_yaml import StrictLoader, yaml_error_reason
 
 __all__ = [
     "BYTES_PER_ROBOT_FRAME",
-    "CONTROLLER_KINDS",
     "COORDINATE_LIMIT",
+    "DEFAULT_KIND",
     "INT_LIMIT",
     "MAX_STEPS",
     "MAX_THREADS",
     "OBSTACLE_KINDS",
     "OVERLAP_TOLERANCE",
+    "PYTHON_KIND",
     "ROBOT_KEYS",
     "SCHEMA_VERSION",
     "RobotTable",
@@ -60,6 +61,7 @@ __all__ = [
     "ScenarioError",
     "StrictLoader",
     "apply_overrides",
+    "controller_kinds",
     "format_path",
     "geometry",
     "traps",

@@ -3,14 +3,35 @@ from __future__ import annotations
 
 import difflib
 import math
-from typing import Any
+from typing import Any, Optional
 
 from .errors import ScenarioError, show, type_word
 
-#: ``controller.kind`` picks the controller; every other controller key is a parameter.
-CONTROLLER_KINDS = ("paper", "orca", "social_force", "bug2", "potential_field", "target_only", "python")
-#: The keys of ``controller:`` with ``kind: python`` (swarmnav.python_controller).
+#: The kind of a controller written in Python (swarmnav.python_controller); every other kind is
+#: one of the engine's registry.
+PYTHON_KIND = "python"
+#: The keys of ``controller:`` with ``kind: python``.
 PYTHON_CONTROLLER_KEYS = ("kind", "class", "options")
+#: The kind when ``controller.kind`` is not given (the registry's first).
+DEFAULT_KIND = "paper"
+
+
+def engine_kinds() -> Optional[tuple[str, ...]]:
+    """The engine's controller kinds (its registry, the default first), or None while the engine
+    is not built."""
+    try:
+        from swarmnav import _core
+    except ImportError:
+        return None
+    listing = getattr(_core, "controller_kinds", None)
+    return None if listing is None else tuple(listing())
+
+
+def controller_kinds() -> Optional[tuple[str, ...]]:
+    """Every value ``controller.kind`` may take: the engine's kinds and ``python`` (None while the
+    engine is not built: the engine then checks the kind when the run starts)."""
+    kinds = engine_kinds()
+    return None if kinds is None else kinds + (PYTHON_KIND,)
 
 
 def controller_parameters(kind: str = "paper") -> dict | None:
@@ -24,20 +45,23 @@ def controller_parameters(kind: str = "paper") -> dict | None:
         return None
     table = {p["name"]: p for p in listing(kind)}
     # Not an engine parameter: which controller to build.
-    table["kind"] = {"name": "kind", "kind": "choice", "choices": list(CONTROLLER_KINDS)}
+    table["kind"] = {"name": "kind", "kind": "choice", "choices": list(controller_kinds() or ())}
     return table
 
 
 def checked_controller(controller: dict, src: str) -> dict:
     """The controller section: ``kind`` always, the parameters against the engine's table
     when there is one (without an engine the engine checks them when the run starts)."""
-    kind = controller.get("kind", CONTROLLER_KINDS[0])
-    if kind not in CONTROLLER_KINDS:
-        close = difflib.get_close_matches(str(kind), CONTROLLER_KINDS, n=1)
+    kind = controller.get("kind", DEFAULT_KIND)
+    if not isinstance(kind, str):
+        raise ScenarioError(src, ("controller", "kind"), f"must be the name of a controller kind (got {type_word(kind)})")
+    kinds = controller_kinds()
+    if kinds is not None and kind not in kinds:
+        close = difflib.get_close_matches(str(kind), kinds, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        reason = f"must be one of {', '.join(CONTROLLER_KINDS)}; got {show(kind)}{hint}"
+        reason = f"must be one of {', '.join(kinds)}; got {show(kind)}{hint}"
         raise ScenarioError(src, ("controller", "kind"), reason)
-    if kind == "python":
+    if kind == PYTHON_KIND:
         return _checked_python_controller(controller, src)
     params = controller_parameters(kind)
     if params is None:

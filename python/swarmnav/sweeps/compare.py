@@ -28,8 +28,6 @@ from .tables import wilson_interval
 
 #: The paper's three scenarios (Fig. 4); every other file in scenarios/ is one of the project's own.
 PAPER = ("paper-wall", "paper-corridor", "paper-c-shape")
-#: Kinds on the leaderboard by default (target_only is a sanity check, not a method).
-KINDS = ("paper", "orca", "social_force", "bug2", "potential_field")
 JITTER = 0.3
 #: Columns of runs.csv, one row per run.
 RUN_COLUMNS = ("kind", "set", "scenario", "seed", "success", "arrived", "robots", "collisions_robot_robot",
@@ -224,7 +222,7 @@ def chart(rows: Sequence[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def compare(*, seeds: int = 50, out: str | os.PathLike = "runs/compare", kinds: Sequence[str] = KINDS,
+def compare(*, seeds: int = 50, out: str | os.PathLike = "runs/compare", kinds: Optional[Sequence[str]] = None,
             scenario_dir: str | os.PathLike = "scenarios", families: Optional[Sequence[str]] = None,
             workers: int = 2, bench: Optional[str] = None, doc: Optional[str | os.PathLike] = None,
             command: str = "swarmnav compare", progress: bool = True) -> Leaderboard:
@@ -233,6 +231,7 @@ def compare(*, seeds: int = 50, out: str | os.PathLike = "runs/compare", kinds: 
     from ..scenario import traps
 
     families = list(traps.FAMILIES if families is None else families)
+    kinds = list(main_kinds() if kinds is None else kinds)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     tasks = plan(kinds, Path(scenario_dir), seeds, families)
@@ -281,7 +280,8 @@ def _into_doc(doc: Path, text: str, figure: Path) -> list:
 
 
 def main_kinds() -> tuple:
-    """Every kind the engine offers except target_only (for the command line's default)."""
+    """The kinds on the leaderboard by default: every kind of the engine's registry except
+    target_only (a sanity check, not a method)."""
     from .._engine import core
 
     return tuple(k for k in core.controller_kinds() if k != "target_only")

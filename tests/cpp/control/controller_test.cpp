@@ -60,29 +60,29 @@ ControllerParams distinctRows() {
 struct Case {
   const char* name;
   Event event;
-  std::function<void(Sensed&, RobotMemory&)> setup;
+  std::function<void(Sensed&, PaperMemory&)> setup;
 };
 
 std::vector<Case> eventCases() {
   return {
       {"too_close", Event::TooClose,  // surface gap 0.8 − 2·0.25 = 0.3 m < 0.4 m
-       [](Sensed& s, RobotMemory&) { s.neighbour(Vec2(0.8, 0)); s.neighbour(Vec2(0, 3)); }},
-      {"free", Event::Free, [](Sensed& s, RobotMemory&) { s.neighbour(Vec2(3, 0)); s.neighbour(Vec2(0, 3)); }},
-      {"alone", Event::Alone, [](Sensed&, RobotMemory&) {}},
+       [](Sensed& s, PaperMemory&) { s.neighbour(Vec2(0.8, 0)); s.neighbour(Vec2(0, 3)); }},
+      {"free", Event::Free, [](Sensed& s, PaperMemory&) { s.neighbour(Vec2(3, 0)); s.neighbour(Vec2(0, 3)); }},
+      {"alone", Event::Alone, [](Sensed&, PaperMemory&) {}},
       {"crowded", Event::Crowded,
-       [](Sensed& s, RobotMemory&) {
+       [](Sensed& s, PaperMemory&) {
          for (int k = 0; k < 6; ++k) s.neighbour(3.0 * Vec2(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3)));
        }},
       {"obstacle_near", Event::ObstacleNear,
-       [](Sensed& s, RobotMemory&) {
+       [](Sensed& s, PaperMemory&) {
          s.hit(0, 1.5);
          s.neighbour(Vec2(0, 3));
        }},
-      {"near_goal", Event::NearGoal, [](Sensed& s, RobotMemory&) { s.p.target = Vec2(3, 0); }},  // 3 ≤ 2 + 2
-      {"arrived", Event::Arrived, [](Sensed& s, RobotMemory&) { s.p.target = Vec2(1, 0); }},   // 1 ≤ 2
-      {"arrived_latched", Event::Arrived, [](Sensed&, RobotMemory& m) { m.arrived = true; }},
+      {"near_goal", Event::NearGoal, [](Sensed& s, PaperMemory&) { s.p.target = Vec2(3, 0); }},  // 3 ≤ 2 + 2
+      {"arrived", Event::Arrived, [](Sensed& s, PaperMemory&) { s.p.target = Vec2(1, 0); }},   // 1 ≤ 2
+      {"arrived_latched", Event::Arrived, [](Sensed&, PaperMemory& m) { m.arrived = true; }},
       {"trapped", Event::Trapped,
-       [](Sensed& s, RobotMemory& m) {
+       [](Sensed& s, PaperMemory& m) {
          s.hit(0, 1.0);
          m.trapped = true;  // the escape without a map
          m.trap_goal_distance = 50.0;
@@ -93,7 +93,7 @@ std::vector<Case> eventCases() {
   };
 }
 
-std::array<double, 4> row(const Weights& w) { return {w.alpha, w.beta, w.gamma, w.delta}; }
+std::array<double, kMaxTerms> row(const Weights& w) { return {w.alpha, w.beta, w.gamma, w.delta}; }
 
 }  // namespace
 
@@ -119,7 +119,7 @@ TEST(PaperController, DefaultParamsCarryTheirRow) {
   for (const auto& k : eventCases()) {
     SCOPED_TRACE(k.name);
     Sensed s;
-    RobotMemory m;
+    PaperMemory m;
     k.setup(s, m);
     const Decision d = ctrl.decide(s.get(), m);
     EXPECT_EQ(d.event, int(k.event));
@@ -134,7 +134,7 @@ TEST(PaperController, EachEventSetsItsRowInTheDecision) {
   for (const auto& k : eventCases()) {
     SCOPED_TRACE(k.name);
     Sensed s;
-    RobotMemory m;
+    PaperMemory m;
     k.setup(s, m);
     const Decision d = ctrl.decide(s.get(), m);
     EXPECT_EQ(d.event, int(k.event));
@@ -149,7 +149,7 @@ TEST(PaperController, WithoutPriorityAlwaysTheFreeRow) {
   for (const auto& k : eventCases()) {
     SCOPED_TRACE(k.name);
     Sensed s;
-    RobotMemory m;
+    PaperMemory m;
     k.setup(s, m);
     const Decision d = ctrl.decide(s.get(), m);
     EXPECT_EQ(d.event, int(Event::Free));
@@ -165,12 +165,12 @@ TEST(PaperController, ForceIsEquationOne) {
   for (const auto& k : eventCases()) {
     SCOPED_TRACE(k.name);
     Sensed s;
-    RobotMemory m;
+    PaperMemory m;
     k.setup(s, m);
     const Perception& p = s.get();
     const Decision d = ctrl.decide(p, m);
     // Eq. 2, except for an arrived robot, whose target term makes room instead (tested below).
-    const Vec2 target = m.arrived ? d.terms[int(Term::Target)] : targetForce(p.position, p.target, c.u_max);
+    const Vec2 target = m.arrived ? d.terms[int(PaperTerm::Target)] : targetForce(p.position, p.target, c.u_max);
     const Vec2 group = groupForce(p.neighbours, c.group_phi, c.d_formation, c.c1, c.group_law);
     Vec2 obstacle(0, 0);
     if (!p.obstacles.empty()) {
@@ -180,10 +180,10 @@ TEST(PaperController, ForceIsEquationOne) {
       obstacle = obstacleForce(v, p, m.avoid_side, m.trapped, to_goal, c).total();
       EXPECT_NE(obstacle, Vec2(0, 0));
     }
-    EXPECT_NEAR((d.terms[int(Term::Target)] - target).norm(), 0.0, 1e-12);
-    EXPECT_NEAR((d.terms[int(Term::Group)] - group).norm(), 0.0, 1e-12);
-    EXPECT_NEAR((d.terms[int(Term::Obstacle)] - obstacle).norm(), 0.0, 1e-12);
-    EXPECT_EQ(d.terms[int(Term::Damping)], p.velocity);
+    EXPECT_NEAR((d.terms[int(PaperTerm::Target)] - target).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((d.terms[int(PaperTerm::Group)] - group).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((d.terms[int(PaperTerm::Obstacle)] - obstacle).norm(), 0.0, 1e-12);
+    EXPECT_EQ(d.terms[int(PaperTerm::Damping)], p.velocity);
     const auto& w = d.weights;
     const Vec2 expected = w[0] * target + w[1] * group + w[2] * obstacle - w[3] * p.velocity;
     EXPECT_NEAR((d.force - expected).norm(), 0.0, 1e-12);
@@ -198,31 +198,34 @@ TEST(PaperController, TermSwitches) {
   const Perception& p = s.get();
   {
     const PaperController on;
-    RobotMemory m;
+    PaperMemory m;
     const Decision d = on.decide(p, m);
-    EXPECT_NE(d.terms[int(Term::Target)], Vec2(0, 0));
-    EXPECT_NE(d.terms[int(Term::Group)], Vec2(0, 0));
-    EXPECT_NE(d.terms[int(Term::Obstacle)], Vec2(0, 0));
-    EXPECT_EQ(d.clusters, 1);  // 11.25° apart, under the 25° threshold
+    EXPECT_NE(d.terms[int(PaperTerm::Target)], Vec2(0, 0));
+    EXPECT_NE(d.terms[int(PaperTerm::Group)], Vec2(0, 0));
+    EXPECT_NE(d.terms[int(PaperTerm::Obstacle)], Vec2(0, 0));
+    std::vector<VirtualObstacle> v;
+    on.virtualObstacles(p, v);
+    EXPECT_EQ(v.size(), 1u);  // 11.25° apart, under the 25° threshold
   }
   ControllerParams c;
   c.use_target = c.use_group = c.use_obstacle = false;
   {
     const PaperController off(c);
-    RobotMemory m;
+    PaperMemory m;
     const Decision d = off.decide(p, m);
-    EXPECT_EQ(d.terms[int(Term::Target)], Vec2(0, 0));
-    EXPECT_EQ(d.terms[int(Term::Group)], Vec2(0, 0));
-    EXPECT_EQ(d.terms[int(Term::Obstacle)], Vec2(0, 0));
-    EXPECT_EQ(d.clusters, 0);
+    EXPECT_EQ(d.terms[int(PaperTerm::Target)], Vec2(0, 0));
+    EXPECT_EQ(d.terms[int(PaperTerm::Group)], Vec2(0, 0));
+    EXPECT_EQ(d.terms[int(PaperTerm::Obstacle)], Vec2(0, 0));
     EXPECT_NEAR((d.force + d.weights[3] * p.velocity).norm(), 0.0, 1e-12);  // damping only
   }
   ControllerParams nc;
   nc.use_clustering = false;
   {
     const PaperController raw(nc);
-    RobotMemory m;
-    EXPECT_EQ(raw.decide(p, m).clusters, 2);  // every hit is its own obstacle
+    PaperMemory m;
+    std::vector<VirtualObstacle> v;
+    raw.virtualObstacles(p, v);
+    EXPECT_EQ(v.size(), 2u);  // every hit is its own obstacle
   }
 }
 
@@ -230,7 +233,7 @@ TEST(PaperController, DecideAdvancesTheRobotsOwnMemory) {
   const PaperController ctrl;
   Sensed s;
   s.hit(0, 1.5);
-  RobotMemory m;
+  PaperMemory m;
   ctrl.decide(s.get(), m);
   EXPECT_NEAR(m.time, s.p.dt, 1e-15);
   EXPECT_EQ(m.since_obstacle, 0.0);
@@ -245,14 +248,14 @@ TEST(PaperController, ArrivedRobotsMakeRoom) {
   c.arrived_clearance = 1.5;  // clear radius 2 + 1.5 = 3.5 m
   const PaperController ctrl(c);
   Sensed s;
-  RobotMemory m;
+  PaperMemory m;
   double previous = 1e300;
   for (double d : {0.5, 1.0, 2.0, 3.0}) {
     s.p.target = Vec2(-d, 0);  // the target lies d m behind the robot
     const Decision dec = ctrl.decide(s.get(), m);
     EXPECT_TRUE(m.arrived);
     EXPECT_EQ(dec.event, int(Event::Arrived));
-    const Vec2 t = dec.terms[int(Term::Target)];
+    const Vec2 t = dec.terms[int(PaperTerm::Target)];
     EXPECT_GT(t.x(), 0.0) << "d = " << d;  // away from the target
     EXPECT_NEAR(t.y(), 0.0, 1e-12);
     EXPECT_LE(t.norm(), c.u_max + 1e-12);
@@ -260,7 +263,7 @@ TEST(PaperController, ArrivedRobotsMakeRoom) {
     previous = t.norm();
   }
   s.p.target = Vec2(-3.6, 0);  // just outside the clear radius
-  EXPECT_NEAR(ctrl.decide(s.get(), m).terms[int(Term::Target)].norm(), 0.0, 1e-12);
+  EXPECT_NEAR(ctrl.decide(s.get(), m).terms[int(PaperTerm::Target)].norm(), 0.0, 1e-12);
 }
 
 // With the map, a trapped robot's target term keeps eq. 2's magnitude but turns along its way
@@ -269,12 +272,12 @@ TEST(PaperController, TrappedTargetTermAimsAlongTheWayWithEquationTwosMagnitude)
   const ControllerParams c;
   const PaperController ctrl(c);
   Sensed s;
-  RobotMemory m;
+  PaperMemory m;
   m.plan.planning = true;
   for (double y = -3; y <= 6; y += 0.25) m.plan.map.addHit(Vec2(3.0, y));  // wall x = 3, y −3…6
   const Decision d = ctrl.decide(s.get(), m);
   EXPECT_EQ(d.event, int(Event::Trapped));
-  const Vec2 t = d.terms[int(Term::Target)];
+  const Vec2 t = d.terms[int(PaperTerm::Target)];
   EXPECT_NEAR(t.norm(), targetForce(s.p.position, s.p.target, c.u_max).norm(), 1e-12);
   EXPECT_LT(t.y(), -1e-3);  // round the wall's nearer (lower) end, not straight at the goal
   const auto& w = d.weights;
@@ -289,15 +292,15 @@ TEST(PaperController, ArrivedRobotsDriftInAndClearTheLane) {
   const PaperController ctrl(c);
   Sensed s;
   s.p.target = Vec2(-1.5, 0);  // arrived, 1.5 m from the target
-  RobotMemory m;
+  PaperMemory m;
   Decision d = ctrl.decide(s.get(), m);
   EXPECT_EQ(d.event, int(Event::Arrived));
-  EXPECT_NEAR((d.terms[int(Term::Target)] - c.arrived_drift * Vec2(-1.5, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((d.terms[int(PaperTerm::Target)] - c.arrived_drift * Vec2(-1.5, 0)).norm(), 0.0, 1e-12);
   // A robot at (6, −0.5) comes in: this one is 0.1 m off its line to the target, 6.02 m along
   // (the lane reaches 7.52 − 2 + 1 = 6.52 m).
   s.neighbour(Vec2(6.0, -0.5));
   d = ctrl.decide(s.get(), m);
-  const Vec2 aside = d.terms[int(Term::Target)] - c.arrived_drift * Vec2(-1.5, 0);
+  const Vec2 aside = d.terms[int(PaperTerm::Target)] - c.arrived_drift * Vec2(-1.5, 0);
   EXPECT_GT(aside.y(), 1.0);               // pushed away from that line (it passes below)
   EXPECT_NEAR(aside.x(), aside.y() * 0.5 / 7.5, 0.05);  // perpendicular to the line, direction (−7.5, 0.5)
 }
@@ -307,7 +310,7 @@ TEST(TargetController, TargetMinusDamping) {
   Sensed s;
   s.p.target = Vec2(35, 0);
   s.p.velocity = Vec2(1, 0);
-  RobotMemory m;
+  ClockMemory m;
   const Decision d = ctrl.decide(s.get(), m);
   EXPECT_NEAR(d.force.x(), 10.0 - 0.5, 1e-12);
   EXPECT_NEAR(d.force.y(), 0.0, 1e-12);

@@ -128,7 +128,7 @@ TEST(UpdateMemory, ClockAndSpeedAverage) {
   ControllerParams c;  // speed_average_time 2 s
   Sensed s;
   s.p.velocity = Vec2(0.6, 0.8);  // 1 m/s
-  RobotMemory m;
+  PaperMemory m;
   updateMemory(m, s.get(), s.nearest(), c);
   // One step of the running average: 0 + (1 − 0)·(0.25/2).
   EXPECT_NEAR(m.average_speed, 0.125, 1e-12);
@@ -146,7 +146,7 @@ TEST(UpdateMemory, TrappedAfterTrapTimeWithoutProgress) {
   c.trap_speed = 0.0;  // only the no-progress rule
   Sensed s;
   s.hit(0, 1.0);
-  RobotMemory m;
+  PaperMemory m;
   for (int call = 1; call <= 17; ++call) {
     updateMemory(m, s.get(), s.nearest(), c);
     ASSERT_FALSE(m.trapped) << "call " << call;
@@ -162,14 +162,14 @@ TEST(UpdateMemory, NoTrapWithoutAnObstacleOrNearTheGoal) {
   c.trap_speed = 0.0;
   {
     Sensed s;  // no obstacle at all
-    RobotMemory m;
+    PaperMemory m;
     for (int call = 0; call < 40; ++call) updateMemory(m, s.get(), s.nearest(), c);
     EXPECT_FALSE(m.trapped);
   }
   {
     Sensed s;
     s.hit(0, 3.5);  // beyond trap_obstacle_distance (3 m)
-    RobotMemory m;
+    PaperMemory m;
     for (int call = 0; call < 40; ++call) updateMemory(m, s.get(), s.nearest(), c);
     EXPECT_FALSE(m.trapped);
   }
@@ -178,7 +178,7 @@ TEST(UpdateMemory, NoTrapWithoutAnObstacleOrNearTheGoal) {
     s.hit(0, 1.0);
     // Inside goal_radius + near_goal_margin of the goal.
     s.p.position = Vec2(20.0 - (s.p.goal_radius + c.near_goal_margin - 0.5), 0);
-    RobotMemory m;
+    PaperMemory m;
     for (int call = 0; call < 40; ++call) updateMemory(m, s.get(), s.nearest(), c);
     EXPECT_FALSE(m.trapped);
   }
@@ -191,7 +191,7 @@ TEST(UpdateMemory, ProgressResetsTheTrapTimer) {
   c.trap_speed = 0.0;
   Sensed s;
   s.hit(0, 1.0);
-  RobotMemory m;
+  PaperMemory m;
   for (int call = 0; call < 60; ++call) {
     s.p.position = Vec2(0.6 * (call / 12), 0);  // a 0.6 m jump every 12 calls (3 s)
     updateMemory(m, s.get(), s.nearest(), c);
@@ -206,7 +206,7 @@ TEST(UpdateMemory, NoTrapWhenTheWayToTheTargetIsOpen) {
   c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   Sensed s;
   s.hit(8, 1.0);
-  RobotMemory m;
+  PaperMemory m;
   for (int call = 0; call < 60; ++call) updateMemory(m, s.get(), s.nearest(), c);
   EXPECT_FALSE(m.trapped);
 }
@@ -219,7 +219,7 @@ TEST(UpdateMemory, TrappedWhenSlow) {
   c.trap_time = 1e6;  // only the slow rule
   Sensed s;
   s.hit(0, 1.0);
-  RobotMemory m;
+  PaperMemory m;
   for (int call = 1; call <= 8; ++call) {
     updateMemory(m, s.get(), s.nearest(), c);
     ASSERT_FALSE(m.trapped) << "call " << call;
@@ -234,7 +234,7 @@ TEST(UpdateMemory, EscapeEndsAfterEscapeProgress) {
   c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   Sensed s;
   s.hit(0, 1.0);
-  RobotMemory m;
+  PaperMemory m;
   m.trapped = true;
   m.trap_goal_distance = 20.0;
   m.avoid_side = +1;
@@ -251,7 +251,7 @@ TEST(UpdateMemory, EscapeEndsAfterEscapeProgress) {
 TEST(UpdateMemory, EscapeEndsWhenTheWayIsOpenAgain) {
   ControllerParams c;
   c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
-  RobotMemory m;
+  PaperMemory m;
   m.trapped = true;
   m.trap_goal_distance = 20.0;
   m.avoid_side = +1;
@@ -273,7 +273,7 @@ TEST(UpdateMemory, EscapeEndsWhenTheWallIsLost) {
   ControllerParams c;  // side_memory_time 2 s
   c.use_sensed_map = false;  // the escape without a map (ray test, Bug2-like exit, side flips)
   Sensed none;
-  RobotMemory m;
+  PaperMemory m;
   m.trapped = true;
   m.trap_goal_distance = 19.0;  // the robot (at 20 m) is farther than where the trap began
   m.since_obstacle = 0.0;
@@ -291,7 +291,7 @@ TEST(UpdateMemory, EscapeTimeoutFlipsTheSide) {
   c.escape_timeout = 1.0;
   Sensed s;
   s.hit(0, 1.0);
-  RobotMemory m;
+  PaperMemory m;
   m.trapped = true;
   m.trap_goal_distance = 20.0;
   m.avoid_side = +1;
@@ -313,7 +313,7 @@ TEST(UpdateMemory, SideIsKeptWhileInViewAndResetAfterSideMemoryTime) {
   Sensed left = wallAhead(+1), right = wallAhead(-1), none;
   ASSERT_EQ(chooseSide(left.get(), Vec2(1, 0)), +1);
   ASSERT_EQ(chooseSide(right.get(), Vec2(1, 0)), -1);
-  RobotMemory m;
+  PaperMemory m;
   updateMemory(m, none.get(), none.nearest(), c);
   EXPECT_EQ(m.avoid_side, 0);
   updateMemory(m, left.get(), left.nearest(), c);
@@ -335,7 +335,7 @@ TEST(UpdateMemory, SideIsKeptWhileInViewAndResetAfterSideMemoryTime) {
 TEST(UpdateMemory, ArrivalIsLatched) {
   ControllerParams c;
   Sensed s;
-  RobotMemory m;
+  PaperMemory m;
   s.p.position = Vec2(17.5, 0);  // 2.5 m from the goal
   updateMemory(m, s.get(), s.nearest(), c);
   EXPECT_FALSE(m.arrived);
@@ -354,7 +354,7 @@ TEST(UpdateMemory, NoProgressStartsPlanningEvenWithoutObstacleAndNearTheGoal) {
   c.trap_speed = 0.0;  // only the no-progress rule
   Sensed s;
   s.p.target = Vec2(4, 0);  // within goal_radius + near_goal_margin
-  RobotMemory m;
+  PaperMemory m;
   for (int call = 1; call <= 17; ++call) {
     updateMemory(m, s.get(), s.nearest(), c);
     EXPECT_FALSE(m.plan.planning) << call;
@@ -373,7 +373,7 @@ TEST(UpdateMemory, ProgressKeepsPlanningOff) {
   ControllerParams c;
   c.trap_speed = 0.0;
   Sensed s;
-  RobotMemory m;
+  PaperMemory m;
   for (int call = 0; call < 40; ++call) {  // 0.6 m closer each call: always progress
     s.p.target = Vec2(50.0 - 0.6 * call, 0);
     updateMemory(m, s.get(), s.nearest(), c);

@@ -18,7 +18,7 @@ struct SceneRun {
   std::vector<std::int64_t> arrivals;
   std::vector<CollisionEvent> collisions;
   std::vector<std::uint8_t> events;
-  std::vector<RobotMemory> memories;
+  std::vector<PaperMemory> memories;
   int threads = 0;
 };
 
@@ -50,12 +50,12 @@ SceneRun runScene(int threads, int steps) {
   out.arrivals = w.arrivalSteps();
   out.collisions = w.collisions();
   out.events = w.frameEvents();
-  out.memories = w.memories();
+  out.memories = w.memoriesOf<PaperMemory>();
   out.threads = w.threadCount();
   return out;
 }
 
-bool sameMemory(const RobotMemory& a, const RobotMemory& b) {
+bool sameMemory(const PaperMemory& a, const PaperMemory& b) {
   return a.avoid_side == b.avoid_side && a.since_obstacle == b.since_obstacle && a.average_speed == b.average_speed &&
          a.best_goal_distance == b.best_goal_distance && a.since_progress == b.since_progress &&
          a.trapped == b.trapped && a.trap_goal_distance == b.trap_goal_distance &&

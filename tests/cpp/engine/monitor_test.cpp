@@ -9,18 +9,19 @@
 
 #include "engine/shapes.hpp"
 #include "engine/world.hpp"
+#include "swarmnav/control/paper_terms.hpp"
 
 using namespace swarmnav;
 
 namespace {
 
 /// Steers each robot to a desired velocity v(step, own perception): u = (v_des − p)/dt.
-/// The controller keeps its own step counter in the robot's memory (RobotMemory::time).
-class ScriptedVelocity final : public Controller {
+/// The controller keeps its own step counter in the robot's memory (ClockMemory::time).
+class ScriptedVelocity final : public ControllerWithMemory<ScriptedVelocity, ClockMemory> {
  public:
   using Script = std::function<Vec2(int step, const Perception&)>;
   explicit ScriptedVelocity(Script s) : script_(std::move(s)) {}
-  Decision decide(const Perception& p, RobotMemory& memory) const override {
+  Decision decide(const Perception& p, ClockMemory& memory) const {
     const int step = static_cast<int>(memory.time);
     memory.time += 1.0;
     Decision d;
@@ -28,6 +29,7 @@ class ScriptedVelocity final : public Controller {
     return d;
   }
   std::vector<std::string> eventNames() const override { return {"scripted"}; }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
 
  private:
   Script script_;

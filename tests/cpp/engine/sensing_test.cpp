@@ -10,6 +10,7 @@
 
 #include "engine/shapes.hpp"
 #include "engine/world.hpp"
+#include "swarmnav/control/paper_terms.hpp"
 
 using namespace swarmnav;
 
@@ -25,7 +26,7 @@ RobotDef robotAt(double x, double y) {
 }
 
 /// A controller that does nothing but remember the perceptions it received (thread-safe).
-class Recorder final : public Controller {
+class Recorder final : public ControllerWithMemory<Recorder, ClockMemory> {
  public:
   struct Seen {
     Vec2 position, velocity, target;
@@ -34,7 +35,7 @@ class Recorder final : public Controller {
     std::vector<NeighbourReading> neighbours;
     std::vector<ObstacleReading> obstacles;
   };
-  Decision decide(const Perception& p, RobotMemory&) const override {
+  Decision decide(const Perception& p, ClockMemory&) const {
     Seen s{p.position, p.velocity, p.target, p.goal_radius, p.radius, p.max_speed, p.vision_radius, p.dt,
            p.rays, {p.neighbours.begin(), p.neighbours.end()}, {p.obstacles.begin(), p.obstacles.end()}};
     std::lock_guard<std::mutex> lock(mutex_);
@@ -42,6 +43,7 @@ class Recorder final : public Controller {
     return Decision{};
   }
   std::vector<std::string> eventNames() const override { return {"record"}; }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
   std::vector<Seen> take() {
     std::lock_guard<std::mutex> lock(mutex_);
     return std::move(seen_);

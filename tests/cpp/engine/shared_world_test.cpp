@@ -132,7 +132,7 @@ TEST(SharedWorld, ReadsDuringTheStepsAreWholeAndChangeNothing) {
         const Perception p = w.perceptionOf(i % static_cast<int>(n));
         if (p.neighbours.size > n) ++torn;
         (void)w.outcome();
-        (void)w.memories();
+        (void)w.memoriesOf<PaperMemory>();
       });
       i += 7;
       ++reads;

@@ -123,7 +123,7 @@ Fingerprint fingerprint(const World& w) {
   }
   f.outcome = h;
   h = 0xcbf29ce484222325ull;
-  for (const RobotMemory& m : w.memories()) {
+  for (const PaperMemory& m : w.memoriesOf<PaperMemory>()) {
     const double d[8] = {m.since_obstacle, m.average_speed, m.best_goal_distance, m.since_progress,
                          m.trap_goal_distance, m.trapped_time, m.time, double(m.avoid_side)};
     const int b[2] = {m.trapped ? 1 : 0, m.arrived ? 1 : 0};

@@ -13,6 +13,7 @@
 
 #include "engine/shapes.hpp"
 #include "engine/world.hpp"
+#include "swarmnav/control/paper_terms.hpp"
 
 using namespace swarmnav;
 
@@ -59,30 +60,30 @@ std::vector<Vec2> regularPolygon(int n, double r = 1.0) {
 
 /// Returns a force, with its terms, from step `at` on (counted in the robot's own memory) for the
 /// robot whose x is positive; zero otherwise.
-class BadForce final : public Controller {
+class BadForce final : public ControllerWithMemory<BadForce, ClockMemory> {
  public:
-  BadForce(int at, const Vec2& force, std::array<Vec2, kTermCount> terms) : at_(at), force_(force), terms_(terms) {}
-  Decision decide(const Perception& p, RobotMemory& memory) const override {
+  BadForce(int at, const Vec2& force, std::array<Vec2, 4> terms) : at_(at), force_(force), terms_(terms) {}
+  Decision decide(const Perception& p, ClockMemory& memory) const {
     const int step = static_cast<int>(memory.time) + 1;
     memory.time += 1.0;
     Decision d;
     if (p.position.x() > 0.5 && step == at_) {
       d.force = force_;
-      d.terms = terms_;
-      d.weights = {1, 1, 1, 1};
+      for (int k = 0; k < 4; ++k) d.terms[k] = terms_[k], d.weights[k] = 1;
     }
     return d;
   }
   std::vector<std::string> eventNames() const override { return {"bad"}; }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
 
  private:
   int at_;
   Vec2 force_;
-  std::array<Vec2, kTermCount> terms_;
+  std::array<Vec2, 4> terms_;
 };
 
 /// Eigen vectors are not zeroed by value-initialisation: spell the zeros out.
-std::array<Vec2, kTermCount> zeroTerms() { return {Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()}; }
+std::array<Vec2, 4> zeroTerms() { return {Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()}; }
 
 RobotDef robotAt(double x, double y) {
   RobotDef r;
@@ -306,9 +307,9 @@ TEST(NanGuard, NonFiniteForceThrowsNamingRobotStepAndTerm) {
   World w;
   w.addRobot(robotAt(0, 0));
   w.addRobot(robotAt(2, 0));
-  std::array<Vec2, kTermCount> terms = zeroTerms();
-  terms[int(Term::Group)] = Vec2(kNaN, 0);
-  terms[int(Term::Damping)] = Vec2(kInf, 0);
+  std::array<Vec2, 4> terms = zeroTerms();
+  terms[int(PaperTerm::Group)] = Vec2(kNaN, 0);
+  terms[int(PaperTerm::Damping)] = Vec2(kInf, 0);
   w.setController(std::make_shared<BadForce>(3, Vec2(kNaN, 0), terms));
   w.step(2);
   const std::vector<double> before(w.positions(), w.positions() + 4);
@@ -347,8 +348,8 @@ TEST(NanGuard, InfiniteForceWithFiniteTermsStillThrows) {
 TEST(NanGuard, FiniteForceWithNonFiniteTermDoesNotThrow) {
   World w;
   w.addRobot(robotAt(2, 0));
-  std::array<Vec2, kTermCount> terms = zeroTerms();
-  terms[int(Term::Obstacle)] = Vec2(kNaN, kNaN);
+  std::array<Vec2, 4> terms = zeroTerms();
+  terms[int(PaperTerm::Obstacle)] = Vec2(kNaN, kNaN);
   w.setController(std::make_shared<BadForce>(1, Vec2(1, 0), terms));
   EXPECT_NO_THROW(w.step(1));
   EXPECT_NEAR(w.velocities()[0], 0.03, 1e-12);

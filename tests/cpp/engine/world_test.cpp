@@ -10,24 +10,26 @@
 #include "engine/shapes.hpp"
 #include "swarmnav/control/paper_controller.hpp"
 #include "engine/world.hpp"
+#include "swarmnav/control/paper_terms.hpp"
 
 using namespace swarmnav;
 
 namespace {
 
 /// Returns the same force for every robot and every step.
-class FixedForce final : public Controller {
+class FixedForce final : public ControllerWithMemory<FixedForce, ClockMemory> {
  public:
   explicit FixedForce(const Vec2& f) : f_(f) {}
-  Decision decide(const Perception& p, RobotMemory& memory) const override {
+  Decision decide(const Perception& p, ClockMemory& memory) const {
     memory.time += p.dt;
     Decision d;
     d.force = f_;
-    d.terms[int(Term::Target)] = f_;
+    d.terms[int(PaperTerm::Target)] = f_;
     d.weights = {1.0, 0.0, 0.0, 0.0};
     return d;
   }
   std::vector<std::string> eventNames() const override { return {"fixed"}; }
+  std::vector<TermInfo> terms() const override { return paperTerms(); }
 
  private:
   Vec2 f_;

@@ -116,7 +116,7 @@ ENGINE_CASES = [
     ("controller-negative-parameter", "core.make_controller('paper', {'d_formation': -1.0})", "ValueError",
      "controller.d_formation"),
     ("controller-unknown-parameter", "core.make_controller('paper', {'nope': 1.0})", "ValueError",
-     "unknown controller parameter"),
+     "unknown parameter of controller kind paper"),
     ("controller-unknown-kind", "core.make_controller('nope', {})", "ValueError", "controller.kind"),
 ]  # fmt: skip
 

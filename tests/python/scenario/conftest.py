@@ -31,8 +31,9 @@ FAKE_PARAMETERS = [
 
 @pytest.fixture
 def fake_engine(monkeypatch):
-    """A stand-in ``swarmnav._core`` that lists a few controller parameters."""
+    """A stand-in ``swarmnav._core`` that lists the kinds and a few controller parameters."""
     fake = types.ModuleType("swarmnav._core")
     fake.controller_parameters = lambda kind="paper": copy.deepcopy(FAKE_PARAMETERS)
+    fake.controller_kinds = lambda: ["paper", "orca", "social_force", "bug2", "potential_field", "target_only"]
     monkeypatch.setitem(sys.modules, "swarmnav._core", fake)
     monkeypatch.setattr(swarmnav, "_core", fake, raising=False)

@@ -11,8 +11,20 @@ from support.scenario_documents import edited
 def test_controller_accepts_anything_scalar_without_engine(no_engine):
     s = parse_scenario(edited({("controller",): {"made_up": 1, "flag": True, "mode": "x", "gain": 2.5}}))
     assert s.controller == {"made_up": 1, "flag": True, "mode": "x", "gain": 2.5}
-    with pytest.raises(ScenarioError, match=r"controller\.kind: must be one of"):
+    # The kinds are the engine's registry: without it, only the kind's type is checked here (the
+    # engine refuses an unknown kind when the run starts).
+    assert parse_scenario(edited({("controller",): {"kind": "rvo"}})).controller == {"kind": "rvo"}
+    with pytest.raises(ScenarioError, match=r"controller\.kind: must be the name of a controller kind"):
+        parse_scenario(edited({("controller",): {"kind": 3}}))
+
+
+def test_controller_kinds_are_the_engines_registry():
+    from swarmnav import _core as core
+
+    with pytest.raises(ScenarioError, match=r"controller\.kind: must be one of paper, .*python; got 'rvo'"):
         parse_scenario(edited({("controller",): {"kind": "rvo"}}))
+    for kind in core.controller_kinds():
+        assert parse_scenario(edited({("controller",): {"kind": kind}})).controller["kind"] == kind
 
 
 def test_controller_against_the_real_engine():

@@ -3,7 +3,9 @@
 /// A controller that decides for every robot at once, once per step (for example one call into
 /// Python with the perceptions as arrays), instead of one decide() per robot.
 #include <cstdint>
+#include <vector>
 
+#include "swarmnav/control/controller.hpp"
 #include "swarmnav/control/perception.hpp"
 
 namespace swarmnav {
@@ -19,6 +21,8 @@ class BatchController {
   /// @param forces N entries to fill, robot i's force at index i, m/s²
   /// May throw; the step is then not committed (the world stays at its start state).
   virtual void decideAll(std::int64_t step, double time, Span<Perception> perceptions, Vec2* forces) = 0;
+  /// The force terms its decisions carry: none by default (it reports the force alone).
+  virtual std::vector<TermInfo> terms() const { return {}; }
 };
 
 }  // namespace swarmnav

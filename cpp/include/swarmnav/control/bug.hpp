@@ -7,6 +7,7 @@
 /// free (the leave rule), then go straight again.
 #include <vector>
 
+#include "swarmnav/control/controller.hpp"
 #include "swarmnav/control/perception.hpp"
 
 namespace swarmnav {
@@ -34,6 +35,17 @@ struct BugMemory {
   Vec2 hit_point{0.0, 0.0};     ///< where the current boundary following began, m
   double hit_goal_distance = 0; ///< distance to the target at the hit point, m
   int mline_side = 0;           ///< side of the m-line last step (−1, 0, +1) while following
+};
+
+/// The bug2 kind's memory of one robot: Bug2's own and a clock.
+struct Bug2Memory {
+  BugMemory bug;
+  double time = 0.0;  ///< own clock, s
+  std::vector<MemoryField> fields() const {
+    return {{"following", bug.following ? 1.0 : 0.0, MemoryField::Bool},
+            {"hit_goal_distance", bug.hit_goal_distance, MemoryField::Float},
+            {"time", time, MemoryField::Float}};
+  }
 };
 
 /// Bug2's leave rule: while following, leave when the robot is on the m-line (within the

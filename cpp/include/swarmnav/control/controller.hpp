@@ -1,57 +1,105 @@
 #pragma once
 /// @file controller.hpp
-/// The controller interface: one robot's perception and memory in, one force out.
+/// The controller interface: one robot's perception record and its own memory in, one decision out.
+/// Generic: a controller kind declares its force terms and events and owns its memory type; nothing
+/// here belongs to one kind (the paper's controller is in paper_controller.hpp).
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "swarmnav/control/escape_plan.hpp"
-#include "swarmnav/control/bug.hpp"
 #include "swarmnav/control/perception.hpp"
 
 namespace swarmnav {
 
-/// A robot's own memory, kept across steps (local knowledge, SPEC section 3).
-/// The world owns one per robot and hands each controller call only its robot's.
-struct RobotMemory {
-  int avoid_side = 0;             ///< remembered side for F_⊥: +1 left, −1 right, 0 none yet
-  double since_obstacle = 1e9;    ///< s since an obstacle was last in view
-  double average_speed = 0.0;     ///< running average of own speed, m/s
-  double best_goal_distance = 1e300;  ///< closest it has been to the target, m
-  double since_progress = 0.0;    ///< s since best_goal_distance last improved enough
-  bool trapped = false;           ///< in the trapped (escape) mode
-  double trap_goal_distance = 0;  ///< goal distance when the trap was detected, m
-  double trapped_time = 0.0;      ///< s since the escape last got closer to the goal
-  double escape_best = 0.0;       ///< closest to the goal during the current escape, m
-  bool arrived = false;           ///< has been within its goal radius
-  double time = 0.0;              ///< own clock, s
-  PlanMemory plan;                ///< own sensed map and the way out of traps
-  BugMemory bug;                  ///< the bug2 kind's memory (m-line, hit point, mode)
+/// Most force terms a decision can carry (a kind declares how many it uses, in order).
+constexpr int kMaxTerms = 8;
+
+/// One force term a controller declares: its name and the sign it enters the force with, so that
+/// u = Σ_k sign_k · weight_k · term_k (the paper's damping enters with −1). For introspection
+/// (recordings, plots, replay); the controller computes its force itself.
+struct TermInfo {
+  std::string name;
+  double sign = 1.0;
 };
 
-/// Force terms of eq. 1, in this order, for introspection.
-enum class Term : int { Target = 0, Group = 1, Obstacle = 2, Damping = 3 };
-constexpr int kTermCount = 4;
-
-/// Everything one controller call decided: the force and why.
+/// Everything one controller call decided: the force and why, as a table of terms and an event.
 struct Decision {
-  Vec2 force{0.0, 0.0};                      ///< u_i, m/s² (unit mass)
-  /// u_target, u_group, u_obstacle, u_damping (unweighted); Eigen does not zero itself, so say it.
-  std::array<Vec2, kTermCount> terms{Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
-  std::array<double, kTermCount> weights{};  ///< α, β, γ, δ
-  int event = 0;                             ///< index into Controller::eventNames()
-  int clusters = 0;                          ///< virtual obstacles after clustering
+  Vec2 force{0.0, 0.0};  ///< u_i, m/s² (unit mass)
+  /// The unweighted terms, in the order of Controller::terms(); unused entries stay zero
+  /// (Eigen does not zero itself, so say it).
+  std::array<Vec2, kMaxTerms> terms{Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero(),
+                                    Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+  std::array<double, kMaxTerms> weights{};  ///< the weight of each term
+  int event = 0;                            ///< index into Controller::eventNames()
 };
 
-/// A navigation controller. Implementations must be pure functions of (perception, memory):
-/// decide() is called concurrently for different robots and must not touch shared state.
+/// One field of a robot's memory, as introspection shows it.
+struct MemoryField {
+  enum Kind { Float, Int, Bool };
+  std::string name;
+  double value = 0.0;
+  Kind kind = Float;
+};
+
+/// The memories of every robot of one world, for one controller kind. Made by the controller
+/// (Controller::makeMemory), owned by the world; only the controller knows the type inside.
+class ControllerMemory {
+ public:
+  virtual ~ControllerMemory() = default;
+  virtual int size() const = 0;
+  /// Robot i's memory as named values (introspection, Python's World.memory).
+  virtual std::vector<MemoryField> fields(int i) const = 0;
+};
+
+/// A navigation controller. decideRobot() is called concurrently for different robots: it must
+/// read only the perception record and write only robot `robot`'s memory (the locality rule).
+/// A controller holds no per-world state, so one instance can drive many worlds.
 class Controller {
  public:
   virtual ~Controller() = default;
-  /// Computes robot's force from its perception; may update its own memory.
-  virtual Decision decide(const Perception& perception, RobotMemory& memory) const = 0;
+  /// The memories for a world of `robots` robots, each in its start state.
+  virtual std::unique_ptr<ControllerMemory> makeMemory(int robots) const = 0;
+  /// Robot `robot`'s decision; `memory` is what makeMemory made for this world.
+  virtual Decision decideRobot(const Perception& perception, ControllerMemory& memory, int robot) const = 0;
   /// Names of the events that Decision::event indexes.
   virtual std::vector<std::string> eventNames() const = 0;
+  /// The force terms Decision::terms holds, in order (at most kMaxTerms).
+  virtual std::vector<TermInfo> terms() const = 0;
+};
+
+/// The memories of a kind whose per-robot memory is the struct M. M lists its fields for
+/// introspection with `std::vector<MemoryField> fields() const`.
+template <class M>
+class MemoryVector final : public ControllerMemory {
+ public:
+  explicit MemoryVector(int robots) : slots(static_cast<std::size_t>(robots)) {}
+  int size() const override { return static_cast<int>(slots.size()); }
+  std::vector<MemoryField> fields(int i) const override { return slots.at(static_cast<std::size_t>(i)).fields(); }
+  std::vector<M> slots;
+};
+
+/// Base of a controller kind with its own memory type M: the kind implements
+///   Decision decide(const Perception&, M& memory) const;
+/// and sees exactly one robot's perception and memory, never an index or another robot's slot.
+/// (CRTP: the per-robot call stays one virtual call, as with a plain interface.)
+template <class Derived, class M>
+class ControllerWithMemory : public Controller {
+ public:
+  using Memory = M;
+  std::unique_ptr<ControllerMemory> makeMemory(int robots) const final {
+    return std::make_unique<MemoryVector<M>>(robots);
+  }
+  Decision decideRobot(const Perception& perception, ControllerMemory& memory, int robot) const final {
+    auto& slots = static_cast<MemoryVector<M>&>(memory).slots;
+    return static_cast<const Derived*>(this)->decide(perception, slots[static_cast<std::size_t>(robot)]);
+  }
+};
+
+/// The memory of a kind that keeps nothing but its own clock.
+struct ClockMemory {
+  double time = 0.0;  ///< own clock, s
+  std::vector<MemoryField> fields() const { return {{"time", time, MemoryField::Float}}; }
 };
 
 }  // namespace swarmnav

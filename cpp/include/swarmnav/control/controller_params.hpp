@@ -8,6 +8,7 @@
 
 #include "swarmnav/control/behaviours.hpp"
 #include "swarmnav/control/clustering.hpp"
+#include "swarmnav/control/registry.hpp"
 
 namespace swarmnav {
 
@@ -99,7 +100,9 @@ struct ParamInfo {
 
 /// Every parameter, in documentation order.
 const std::vector<ParamInfo>& controllerParameters();
-/// Sets parameter `name` to `value` (bools 0/1, choices by index).
+/// The row as the registry's parameter table holds it, with its value in `defaults` as default.
+ParameterSpec parameterSpec(const ParamInfo& info, const ControllerParams& defaults);
+/// Sets parameter `name` to `value` (bools 0/1, choices by index), checked as the registry checks.
 /// @throws std::invalid_argument for an unknown name or a value out of range.
 void setParameter(ControllerParams& params, const std::string& name, double value);
 /// Reads parameter `name`. @throws std::invalid_argument for an unknown name.

@@ -2,8 +2,8 @@
 /// @file priority.hpp
 /// The event-driven priority system (paper 2.5, SPEC 4.5): which event holds for a robot, and how
 /// its own memory (arrival, speed average, progress, trap state) evolves. Pure functions.
-#include "swarmnav/control/controller.hpp"
 #include "swarmnav/control/controller_params.hpp"
+#include "swarmnav/control/paper_memory.hpp"
 
 namespace swarmnav {
 
@@ -23,7 +23,7 @@ Event selectEvent(const EventInputs& in, const ControllerParams& params);
 /// Advances a robot's memory by one step: own clock, speed average, arrival, progress towards the
 /// goal, entering and leaving the trapped (escape) mode, and the remembered F_⊥ side.
 /// @param nearest_obstacle nearest ray hit this step, m (1e300 when none)
-void updateMemory(RobotMemory& memory, const Perception& perception, double nearest_obstacle,
+void updateMemory(PaperMemory& memory, const Perception& perception, double nearest_obstacle,
                   const ControllerParams& params);
 
 }  // namespace swarmnav
