@@ -42,25 +42,34 @@ def _done(path: Path, what: str) -> None:
     print(f"wrote {what}: {path} ({unit})")
 
 
+def _too_costly(run_dir: str, exc: Exception) -> UsageError:
+    return _usage_error(f"{run_dir}: {exc}")
+
+
 def cmd_plot(args) -> int:
     from ..pictures import plot
+    from ..pictures.cost import PictureTooCostly
 
     if args.snapshots is not None and not 1 <= args.snapshots <= 48:
         raise _usage_error(f"--snapshots must be between 1 and 48 (got {args.snapshots})")
     result = load_run_dir(args.run_dir)
-    if args.snapshots:
-        path = _out(args, args.run_dir, "snapshots.png")
-        plot.save_snapshots(result, path, args.snapshots, vision=args.vision)
-        _done(path, f"{args.snapshots} snapshots")
-    else:
-        path = _out(args, args.run_dir, "trajectories.png")
-        plot.save_trajectories(result, path)
-        _done(path, "trajectories (Fig. 4 style)")
+    try:
+        if args.snapshots:
+            path = _out(args, args.run_dir, "snapshots.png")
+            plot.save_snapshots(result, path, args.snapshots, vision=args.vision, sight=not args.no_sight)
+            _done(path, f"{args.snapshots} snapshots")
+        else:
+            path = _out(args, args.run_dir, "trajectories.png")
+            plot.save_trajectories(result, path, sight=not args.no_sight)
+            _done(path, "trajectories (Fig. 4 style)")
+    except PictureTooCostly as exc:
+        raise _too_costly(args.run_dir, exc) from None
     return 0
 
 
 def cmd_animate(args) -> int:
     from ..pictures.animate import AnimationError, animate, format_for
+    from ..pictures.cost import PictureTooCostly
 
     if args.fps <= 0 or args.fps > 120:
         raise _usage_error(f"--fps must be in (0, 120] (got {args.fps:g})")
@@ -81,6 +90,8 @@ def cmd_animate(args) -> int:
                 progress=None if not args.quiet else False)
     except AnimationError as exc:
         raise _usage_error(str(exc)) from None
+    except PictureTooCostly as exc:
+        raise _too_costly(args.run_dir, exc) from None
     _done(path, f"{fmt.upper()} animation")
     return 0
 
@@ -95,11 +106,15 @@ def cmd_replay(args) -> int:
 
 
 def cmd_report(args) -> int:
+    from ..pictures.cost import PictureTooCostly
     from ..pictures.report import write_report
 
     result = load_run_dir(args.run_dir)
-    path = write_report(result, _out(args, args.run_dir, "report.html"), run_dir=args.run_dir,
-                        snapshots=args.snapshots)
+    try:
+        path = write_report(result, _out(args, args.run_dir, "report.html"), run_dir=args.run_dir,
+                            snapshots=args.snapshots, sight=not args.no_sight)
+    except PictureTooCostly as exc:
+        raise _too_costly(args.run_dir, exc) from None
     _done(path, "HTML report")
     return 0
 
@@ -112,6 +127,7 @@ def register(subparsers) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--snapshots", type=int, metavar="K", help="K panels of consecutive moments (Figs. 5-7)")
     p.add_argument("--vision", action="store_true", help="vision circles in the snapshot panels")
+    p.add_argument("--no-sight", action="store_true", help="leave out the lines of sight")
     p.add_argument("--out", metavar="FILE", help="PNG to write (default: RUN_DIR/trajectories.png or snapshots.png)")
     p.set_defaults(func=cmd_plot)
 
@@ -144,6 +160,7 @@ def register(subparsers) -> None:
                                           "insight plots (pictures embedded).")
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--snapshots", type=int, default=6, metavar="K", help="snapshot panels (default 6)")
+    p.add_argument("--no-sight", action="store_true", help="leave out the lines of sight")
     p.add_argument("--out", metavar="FILE", help="HTML to write (default: RUN_DIR/report.html)")
     p.set_defaults(func=cmd_report)
 

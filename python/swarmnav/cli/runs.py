@@ -59,9 +59,13 @@ def run_one(scenario_path: str, out: Path, overrides: Sequence[str], *, threads:
             raise
         result.save(out)  # removes an older run's pictures before the new files go in
         if plot:
+            from ..pictures.cost import PictureTooCostly
             from ..pictures.plot import save_trajectories
 
-            save_trajectories(result, out / "trajectories.png")
+            try:
+                save_trajectories(result, out / "trajectories.png")
+            except PictureTooCostly as exc:  # the run is saved; only its picture would take hours
+                print(f"swarmnav: no picture: {exc}; draw it with: swarmnav plot {out} --no-sight", file=sys.stderr)
     if not quiet:
         print(_summary_line(result.metrics))
     return result.metrics

@@ -24,6 +24,7 @@ from typing import Optional
 import numpy as np
 
 from . import plot as P
+from .cost import check_sight
 
 FORMATS = ("gif", "mp4")
 FORCE_SCALE = 0.5  # arrow length in m = FORCE_SCALE * sqrt(|force| in m/s²)
@@ -249,6 +250,8 @@ def animate(result, path, *, fps: float = 15.0, trail: float = 4.0, vision: bool
     if max_frames is None and result.positions.shape[1] > 50:
         max_frames = 180  # every frame of a big swarm changes many pixels: keep the GIF at a few MB
     frames, speed = frame_plan(result, fps=fps, max_seconds=max_seconds, speed=speed, max_frames=max_frames)
+    if sight:  # before the first frame: a huge vision radius would take hours, each frame in one go
+        check_sight(result, [int(f) for f in frames], how_to_skip=P.NO_SIGHT, per_frame=True)
     from tqdm import tqdm
 
     scene = _Scene(result, trail=trail, vision=vision, forces=forces, sight=sight, dpi=dpi, width=width)

@@ -15,6 +15,7 @@ from typing import Optional
 
 import numpy as np
 
+from .cost import affordable_frames
 from .plot import _pyplot, frame_of_step_array, save_figure
 
 # The pictures' colour of each force term (by the names of the controller's term table); a term
@@ -156,6 +157,7 @@ def swarm_curves(result, *, max_frames: int = 600) -> dict:
     frames = np.arange(0, frames_total, _frame_stride(frames_total, max_frames))
     if frames[-1] != frames_total - 1:
         frames = np.append(frames, frames_total - 1)
+    frames = affordable_frames(result, frames)  # a huge vision radius: N^2/2 pairs a frame
     table = result.robots
     radius = np.asarray(table.radius, float)
     cutoff = float(np.max(table.vision_radius))

@@ -16,6 +16,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from .cost import check_sight
+
 # Strong, mutually distinct colours, none grey (grey is for obstacles) and none pale (they
 # vanish on white): matplotlib's tab10 without its grey, then navy, maroon, magenta, gold,
 # teal and black (from Trubetskoy's "distinct colours"), chosen to stay apart from tab10.
@@ -28,6 +30,8 @@ OBSTACLE_FACE = "0.62"
 OBSTACLE_EDGE = "0.15"
 GOAL_COLOUR = "#1a9850"
 SIGHT_COLOUR = "0.2"
+#: How a caller leaves the lines of sight out (said when drawing them would take too long).
+NO_SIGHT = "--no-sight (sight=False)"
 COLLISION_COLOUR = "red"
 # One marker shape per intermediate moment in Fig. 4 (the colour stays the robot's).
 SNAPSHOT_MARKERS = ("s", "^", "D", "p", "v", "h", "<", ">")
@@ -258,6 +262,8 @@ def trajectories(result, ax=None, *, title: Optional[str] = None, snapshots: Opt
         ax.plot(pos[:, i, 0], pos[:, i, 1], color=colours[i], linewidth=width, alpha=0.9, zorder=4,
                 solid_capstyle="round")
     frames = snapshot_frames(result, snapshots)
+    if sight:
+        check_sight(result, frames, how_to_skip=NO_SIGHT)
     limits = scene_limits(result)
     size = 7.0 if n <= 30 else 4.5
     for k, f in enumerate(frames):
@@ -336,6 +342,8 @@ def snapshots(result, count: int = 6, fig=None, *, sight: bool = True, vision: b
     frames = snapshot_frames(result, count, include_ends=True)
     while len(frames) < count:  # a very short run: repeat the last frame rather than lose panels
         frames.append(frames[-1])
+    if sight:
+        check_sight(result, frames, how_to_skip=NO_SIGHT)
     limits = scene_limits(result)
     aspect = (limits[0][1] - limits[0][0]) / (limits[1][1] - limits[1][0])
     rows, cols = _grid_shape(count, aspect)

@@ -27,6 +27,7 @@ from typing import Optional
 import numpy as np
 
 from . import plot as P
+from .cost import sight_seconds
 
 TEMPLATE = "replay.html"
 DATA_MARK = "__SWARMNAV_DATA__"
@@ -129,6 +130,16 @@ def _sight(result, frames: np.ndarray, n: int, budget: int, max_pairs: int) -> d
     """
     every = _stride(len(frames), n, budget)
     chosen = list(range(0, len(frames), every))
+    # Estimated first (a huge vision radius: every robot sees every other, N^2/2 pairs a frame):
+    # never ray-cast over a million pairs or four times what the page keeps, and none when one
+    # frame alone is more than it keeps.
+    per_frame, _, _ = sight_seconds(result, [int(frames[k]) for k in chosen[:: max(1, len(chosen) // 24)]])
+    per_frame /= len(chosen[:: max(1, len(chosen) // 24)])
+    if per_frame > max_pairs:
+        return {"every": int(len(frames) + 1), "frames": [], "pairs": [], "left_out": round(per_frame)}
+    ahead = max(1, int(per_frame * len(chosen) // max(4 * max_pairs, 1_000_000)))
+    if ahead > 1:
+        chosen, every = chosen[::ahead], every * ahead
     pairs = [np.asarray(result.sight_pairs(int(frames[k])), np.int64).ravel() for k in chosen]
     total = sum(len(p) // 2 for p in pairs)
     thin = max(1, -(-total // max(max_pairs, 1)))

@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 
 from . import insight, plot
+from .cost import check_sight
 
 STYLE = """
 body { font: 14px/1.45 system-ui, -apple-system, "Segoe UI", "DejaVu Sans", sans-serif; color: #1d1d1f;
@@ -82,7 +83,7 @@ def metrics_rows(m: dict) -> list[tuple[str, str]]:
     return rows
 
 
-def report_html(result, *, run_dir=None, out_dir=None, snapshots: int = 6) -> str:
+def report_html(result, *, run_dir=None, out_dir=None, snapshots: int = 6, sight: bool = True) -> str:
     """The report page as a string (every picture rendered now and embedded)."""
     m = result.metrics
     s = result.scenario
@@ -120,12 +121,15 @@ def report_html(result, *, run_dir=None, out_dir=None, snapshots: int = 6) -> st
                          f"<td>{html.escape(str(g.get('arrived')))}</td></tr>")
         parts.append("</table>")
 
+    if sight:  # every picture of the page at once, before the first is drawn
+        check_sight(result, plot.snapshot_frames(result, 4 if result.positions.shape[1] <= 50 else 2)
+                    + plot.snapshot_frames(result, snapshots, include_ends=True), how_to_skip=plot.NO_SIGHT)
     parts.append("<h2>Paths</h2>")
-    parts.append(_figure(plot.figure_png(plot.trajectories_figure(result)), "paths",
+    parts.append(_figure(plot.figure_png(plot.trajectories_figure(result, sight=sight)), "paths",
                          "Every robot's path in its own colour (numbers: robot index at its start), the robots "
                          "at a few intermediate times with the lines of sight between robots that see each other, "
                          "the target and goal circle, collisions as red crosses (the paper's Fig. 4).", "fig4"))
-    parts.append(_figure(plot.figure_png(plot.snapshots(result, snapshots)), "snapshots",
+    parts.append(_figure(plot.figure_png(plot.snapshots(result, snapshots, sight=sight)), "snapshots",
                          f"{snapshots} consecutive moments with the path since the previous one and the lines of "
                          "sight (the paper's Figs. 5–7).", "snapshots"))
 
@@ -149,12 +153,15 @@ def report_html(result, *, run_dir=None, out_dir=None, snapshots: int = 6) -> st
     else:
         parts.append(f"<p class='note'>{html.escape(insight.NOT_RECORDED[0].upper() + insight.NOT_RECORDED[1:])}"
                      " to see the active events, the weights α β γ δ and the force terms here.</p>")
-    plt = plot._pyplot()
-    fig, axes = plt.subplots(3, 1, figsize=(10, 6.2), dpi=110, sharex=True, layout="constrained")
-    insight.plot_swarm_curves(result, axes)
-    parts.append(_figure(plot.figure_png(fig), "swarm curves",
-                         "Robots arrived, the smallest surface-to-surface gaps, and the number of connected groups "
-                         "in the line-of-sight graph (the paper's partial fragmentation).", "swarm"))
+    if sight:
+        plt = plot._pyplot()
+        fig, axes = plt.subplots(3, 1, figsize=(10, 6.2), dpi=110, sharex=True, layout="constrained")
+        insight.plot_swarm_curves(result, axes)
+        parts.append(_figure(plot.figure_png(fig), "swarm curves",
+                             "Robots arrived, the smallest surface-to-surface gaps, and the number of connected "
+                             "groups in the line-of-sight graph (the paper's partial fragmentation).", "swarm"))
+    else:
+        parts.append("<p class='note'>Swarm curves left out with the lines of sight (--no-sight).</p>")
 
     parts.append("<h2>Scenario</h2><details><summary>the exact scenario that ran</summary><pre>"
                  + html.escape(json.dumps(s.to_dict(), indent=2)) + "</pre></details>")
@@ -165,12 +172,12 @@ def report_html(result, *, run_dir=None, out_dir=None, snapshots: int = 6) -> st
     return "\n".join(parts)
 
 
-def write_report(result, path, *, run_dir=None, snapshots: int = 6) -> Path:
+def write_report(result, path, *, run_dir=None, snapshots: int = 6, sight: bool = True) -> Path:
     """Writes the report page to ``path`` atomically and returns the path."""
     from ..atomic import write_bytes
 
     path = Path(path)
-    write_bytes(path, report_html(result, run_dir=run_dir, out_dir=path.parent, snapshots=snapshots).encode("utf-8"))
+    write_bytes(path, report_html(result, run_dir=run_dir, out_dir=path.parent, snapshots=snapshots, sight=sight).encode("utf-8"))
     return path
 
 

@@ -123,21 +123,29 @@ def memory_budget(s: Scenario) -> tuple[Optional[int], str]:
 
 
 def mean_neighbours(table: RobotTable) -> float:
-    """The mean number of robots each robot has within its vision radius at the start: counted
-    exactly for up to NEIGHBOUR_SAMPLE robots spread over the swarm (in index order, so over
-    every group), each against the whole swarm."""
-    n = len(table)
+    """The mean number of robots each robot has within its vision radius at the start."""
+    return sample_neighbours(table.position, table.vision_radius)[0]
+
+
+def sample_neighbours(pos: np.ndarray, vision: np.ndarray) -> tuple[float, float]:
+    """(mean number of robots within each robot's vision radius, mean distance to them) at the
+    positions ``pos``: counted exactly for up to NEIGHBOUR_SAMPLE robots spread over the swarm
+    (in index order, so over every group), each against the whole swarm."""
+    n = len(pos)
     if n < 2:
-        return 0.0
+        return 0.0, 0.0
     pick = np.unique(np.linspace(0, n - 1, min(n, NEIGHBOUR_SAMPLE)).astype(np.int64))
-    pos, vision = table.position, table.vision_radius
     counts = np.empty(len(pick))
+    lengths = np.empty(len(pick))
     chunk = max(1, 2_000_000 // n)  # distances of `chunk` robots to all: bounded memory
     for a in range(0, len(pick), chunk):
         rows = pick[a:a + chunk]
-        d2 = ((pos[None, :, :] - pos[rows, None, :]) ** 2).sum(axis=2)
-        counts[a:a + chunk] = (d2 <= vision[rows, None] ** 2).sum(axis=1) - 1  # not itself
-    return float(counts.mean())
+        d = np.sqrt(((pos[None, :, :] - pos[rows, None, :]) ** 2).sum(axis=2))
+        seen = d <= vision[rows, None]
+        counts[a:a + chunk] = seen.sum(axis=1) - 1  # not itself
+        lengths[a:a + chunk] = (d * seen).sum(axis=1)
+    total = counts.sum()
+    return float(counts.mean()), float(lengths.sum() / total) if total else 0.0
 
 
 def run_memory(s: Scenario, table: Optional[RobotTable], steps: int, introspection: bool) -> dict:
@@ -192,4 +200,4 @@ def check_run(s: Scenario, *, steps: int, introspection: bool, duration: Optiona
 
 
 __all__ = ["MAX_ROBOTS", "check_memory", "check_recording", "check_robot_count", "check_run", "mean_neighbours",
-           "recording_bytes", "run_memory", "step_seconds", "steps_of"]
+           "recording_bytes", "run_memory", "sample_neighbours", "step_seconds", "steps_of"]
