@@ -42,9 +42,14 @@ def read_journal(path: str | os.PathLike, *, repair: bool = False) -> dict:
     is dropped, and cut from the file when ``repair``; a key written twice keeps its first row."""
     path = Path(path)
     rows: dict = {}
+    if path.exists() and not path.is_file():
+        raise SweepError(str(path), (), "is not a file; move it away, it cannot be the sweep's journal")
     if not path.is_file():
         return rows
-    data = path.read_bytes()
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise SweepError(str(path), (), f"cannot be read: {exc.strerror or exc}") from None
     good = 0
     lines = data.split(b"\n")
     for number, line in enumerate(lines, 1):

@@ -75,7 +75,9 @@ def _check_resume(out: Path, spec: SweepSpec) -> None:
         return
     try:
         old = json.loads(path.read_text())["scenarios"]
-    except (ValueError, KeyError, TypeError):
+        if not isinstance(old, dict) or not all(isinstance(v, dict) for v in old.values()):
+            raise TypeError("not a mapping of scenario records")
+    except (ValueError, KeyError, TypeError, OSError):
         raise SweepError(str(path), (), "is damaged; cannot tell what this sweep ran") from None
     for s in spec.scenarios:
         before = old.get(s.name)

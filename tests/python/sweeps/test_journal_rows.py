@@ -100,3 +100,26 @@ def test_the_cli_says_it_in_one_line_and_exits_2(finished, tmp_path, field, valu
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and f"rows.jsonl: line 2: {fragment}" in lines[0] and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("name,damage,fragment", [
+    (JOURNAL, "folder", "rows.jsonl: is not a file"),
+    ("sweep.json", "", "sweep.json: is damaged"),
+    ("sweep.json", "[1, 2]", "sweep.json: is damaged"),
+    ("sweep.json", '{"scenarios": {"open-field": 5}}', "sweep.json: is damaged"),
+    ("sweep.json", '{"scenarios": [1]}', "sweep.json: is damaged"),
+])
+def test_a_damaged_sweep_folder_is_one_line_on_resume(finished, tmp_path, name, damage, fragment):
+    out = tmp_path / "out"
+    out.mkdir()
+    _copy(finished, out)
+    (out / name).unlink()
+    if damage == "folder":
+        (out / name).mkdir()
+    else:
+        (out / name).write_text(damage)
+    spec = write_spec(tmp_path / "s.yaml", spec_doc(seeds=3))
+    r = cli("sweep", str(spec), "--out", str(out), "--resume", "--quiet")
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0] and "Traceback" not in r.stderr, r.stderr
