@@ -219,12 +219,14 @@ def cmd_study(args) -> int:
 
 
 def _is_robustness(spec) -> bool:
-    """A robustness study file has a top-level noise: section."""
-    import yaml
+    """A robustness study file has a top-level noise: section (a file that cannot be read as
+    YAML is left to the sweep spec's loader, which says why)."""
+    from ..scenario import ScenarioError
+    from ..scenario.strict_yaml import load_yaml_file
 
     try:
-        doc = yaml.safe_load(Path(spec).read_text())
-    except (OSError, yaml.YAMLError):
+        doc = load_yaml_file(str(spec), ScenarioError, "spec")
+    except ScenarioError:
         return False
     return isinstance(doc, dict) and "noise" in doc
 

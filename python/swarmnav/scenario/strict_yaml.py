@@ -1,4 +1,5 @@
-"""The one way the product reads YAML: scenario files, sweep specs and ``--set`` overrides.
+"""The one way the product reads YAML: scenario files, sweep specs, tune specs, robustness
+studies and ``--set`` overrides (``load_yaml`` for text, ``load_yaml_file`` for a file).
 
 Before a document is built, a pass over the parser's events (libyaml's C parser when PyYAML
 has it, which is many times faster than the pure-Python one) measures it and refuses, with the
@@ -17,7 +18,8 @@ keys, as YAML intends).
 from __future__ import annotations
 
 import typing
-from typing import Any
+from pathlib import Path
+from typing import Any, Callable
 
 import yaml
 
@@ -142,6 +144,23 @@ def load_yaml(text: str):
         return loader.get_single_data()
     finally:
         loader.dispose()
+
+
+def load_yaml_file(source: str, error: Callable[[str, tuple, str], Exception], what: str):
+    """The document in the file at ``source``, read as ``load_yaml`` reads text. Every problem
+    (unreadable, not UTF-8, beyond a limit, bad YAML) is raised as ``error(source, key_path,
+    reason)``; ``what`` names the file in the message ("cannot read the <what>: ...")."""
+    try:
+        text = Path(source).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise error(source, (), f"cannot read the {what}: {reason}") from None
+    try:
+        return load_yaml(text)
+    except YamlLimitError as exc:
+        raise error(source, exc.path, exc.reason) from None
+    except yaml.YAMLError as exc:
+        raise error(source, (), yaml_error_reason(exc)) from None
 
 
 def yaml_error_reason(exc: yaml.YAMLError) -> str:

@@ -5,7 +5,7 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import IO, Optional
+from typing import IO, Callable, Optional
 
 from .errors import SweepError
 from .tables import FLOAT_COLUMNS, INT_COLUMNS, STATUSES
@@ -37,9 +37,12 @@ class Journal:
             self._f = None
 
 
-def read_journal(path: str | os.PathLike, *, repair: bool = False) -> dict:
+def read_journal(path: str | os.PathLike, *, repair: bool = False,
+                 check: Callable[[dict], Optional[str]] | None = None) -> dict:
     """The journal's rows by key, in the order written. A torn last line (a crash while writing)
-    is dropped, and cut from the file when ``repair``; a key written twice keeps its first row."""
+    is dropped, and cut from the file when ``repair``; a key written twice keeps its first row.
+    ``check`` says what is wrong with a row (default: a sweep's row, ``row_problem``)."""
+    check = check or row_problem
     path = Path(path)
     rows: dict = {}
     if path.exists() and not path.is_file():
@@ -65,7 +68,7 @@ def read_journal(path: str | os.PathLike, *, repair: bool = False) -> dict:
             if last or (number == len(lines) - 1 and not lines[-1]):
                 break  # the torn tail of an interrupted write
             raise SweepError(str(path), (), f"line {number} is not a journal row; fix or delete that line") from None
-        problem = row_problem(row)
+        problem = check(row)
         if problem:  # a whole JSON object, so not a torn write: someone edited or mixed the file
             raise SweepError(str(path), (), f"line {number}: {problem}; fix or delete that line")
         if last:  # a complete JSON object without its newline: keep it, add the newline

@@ -24,11 +24,12 @@ import time
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-import yaml
 
 from .. import atomic
 from ..engine import run
 from ..scenario import ScenarioError, load_scenario, parse_scenario, traps
+from ..scenario.strict_yaml import load_yaml_file
+from .journal import read_journal
 from .tables import wilson_interval
 
 BEGIN, END = "<!-- robustness:begin -->", "<!-- robustness:end -->"
@@ -59,7 +60,7 @@ def load_study(path) -> StudySpec:
     """Reads a robustness study file; a bad key raises ScenarioError naming it."""
     path = Path(path)
     src = str(path)
-    doc = yaml.safe_load(path.read_text())
+    doc = load_yaml_file(src, ScenarioError, "robustness study")
     if not isinstance(doc, dict) or "noise" not in doc:
         raise ScenarioError(src, (), "a robustness study needs a noise: section")
     allowed = {"name", "description", "seeds", "scenarios", "trap_families", "overrides", "controllers",
@@ -160,6 +161,25 @@ def _run_one(args):
         return t | {"key": task_key(t), "success": False, "error": f"{type(exc).__name__}: {exc}"}
 
 
+def study_row_problem(row: dict) -> Optional[str]:
+    """What is wrong with a parsed row of a study's journal (None: nothing): the fields the
+    summary reads must have the types ``run_task`` writes."""
+    text = ("key", "kind", "scenario", "controller", "kinematics")
+    for name in text:
+        if not isinstance(row.get(name), str):
+            return f"{name}: must be text (got {json.dumps(row.get(name))[:40]})"
+    if not isinstance(row.get("success"), bool):
+        return f"success: must be true or false (got {json.dumps(row.get('success'))[:40]})"
+    for name in ("seed", "collisions", "arrived", "robots"):
+        v = row.get(name)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int)):
+            return f"{name}: must be an integer (got {json.dumps(v)[:40]})"
+    level = row.get("level")
+    if level is not None and (isinstance(level, bool) or not isinstance(level, (int, float, str))):
+        return f"level: must be a number, text or null (got {json.dumps(level)[:40]})"
+    return None
+
+
 def run_robustness(study_path, out, *, seeds: Optional[int] = None, workers: int = 2, docs="docs",
                    progress: bool = True, report_only: bool = False) -> dict:
     """Runs (or resumes) the study into ``out`` and writes its figures and tables under ``docs``.
@@ -168,12 +188,7 @@ def run_robustness(study_path, out, *, seeds: Optional[int] = None, workers: int
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     journal = out / "rows.jsonl"
-    rows = {}
-    if journal.is_file():
-        for line in journal.read_text().splitlines():
-            if line.strip():
-                row = json.loads(line)
-                rows[row["key"]] = row
+    rows = read_journal(journal, repair=True, check=study_row_problem)
     tasks = [] if report_only else [t for t in plan(spec, seeds) if task_key(t) not in rows]
     started = time.perf_counter()
     with journal.open("a") as log, cf.ProcessPoolExecutor(max_workers=workers) as pool:

@@ -9,9 +9,8 @@ import os
 from pathlib import Path
 from typing import Any, Optional
 
-import yaml
-
-from ..scenario import StrictLoader, traps as trap_layouts, yaml_error_reason
+from ..scenario import traps as trap_layouts
+from ..scenario.strict_yaml import load_yaml_file
 from ..sweeps import ScenarioEntry, SweepError, SweepSpec
 from ..sweeps.spec import DEFAULT_VARIANT, _expand_paths, _read_scenario, _seeds, override_map
 
@@ -209,10 +208,5 @@ def parse_tune_spec(doc: Any, source: str = "<tune spec>", base: str | os.PathLi
 def load_tune_spec(path: str | os.PathLike) -> TuneSpec:
     """Reads and validates a tune spec file; its relative paths are relative to its folder."""
     source = os.fspath(path)
-    try:
-        doc = yaml.load(Path(source).read_text(encoding="utf-8"), Loader=StrictLoader)
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TuneError(source, (), f"cannot read the tune spec: {getattr(exc, 'strerror', None) or exc}") from None
-    except yaml.YAMLError as exc:
-        raise TuneError(source, (), yaml_error_reason(exc)) from None
+    doc = load_yaml_file(source, TuneError, "tune spec")
     return parse_tune_spec(doc, source=source, base=Path(source).parent)

@@ -194,3 +194,55 @@ def test_a_deep_spec_built_in_python_is_refused(tmp_path):
     with pytest.raises(SweepError) as info:
         parse_spec({"scenarios": ["open-field.yaml"], "seeds": 1, "overrides": {"description": value}}, base=d)
     assert info.value.path[:2] == ("overrides", "description")
+
+
+# --- the tune spec and the robustness study read through the same path -----------------------
+
+@pytest.mark.parametrize("levels,fan", [(9, 10), (25, 2)])
+def test_tune_spec_alias_bomb_is_refused(tmp_path, levels, fan):
+    from swarmnav.tuning.spec import TuneError, load_tune_spec
+
+    path = tmp_path / "t.yaml"
+    path.write_text((REPO / "studies" / "tune-traps.yaml").read_text() + _bomb(levels, fan, key="zz"))
+    with pytest.raises(TuneError) as info:
+        load_tune_spec(path)
+    assert str(info.value).startswith(str(path)) and "expands to more than" in str(info.value)
+
+
+def test_tune_spec_key_given_twice_is_refused(tmp_path):
+    from swarmnav.tuning.spec import TuneError, load_tune_spec
+
+    path = tmp_path / "t.yaml"
+    path.write_text((REPO / "studies" / "tune-traps.yaml").read_text() + "trials: 3\ntrials: 4\n")
+    with pytest.raises(TuneError) as info:
+        load_tune_spec(path)
+    assert "trials" in str(info.value)
+
+
+def _study(tmp_path, extra: str) -> Path:
+    path = tmp_path / "study.yaml"
+    path.write_text(f"name: s\nscenarios: [{REPO / 'scenarios' / 'paper-wall.yaml'}]\nseeds: 1\n"
+                    "noise:\n  ray_noise: {key: sensing.ray_noise, levels: [0, 0.1]}\n" + extra)
+    return path
+
+
+@pytest.mark.parametrize("extra, words", [
+    (_bomb(9, 10, key="description"), "expands to more than"),
+    ("overrides:\n  description: " + "[" * 200 + "]" * 200 + "\n", "nested more than"),
+    ("seeds: 2\n", "seeds"),
+])
+def test_robustness_study_file_limits(tmp_path, extra, words):
+    from swarmnav.sweeps.robustness import load_study
+
+    path = _study(tmp_path, extra)
+    with pytest.raises(ScenarioError) as info:
+        load_study(path)
+    assert str(info.value).startswith(str(path)) and words in str(info.value)
+
+
+def test_study_command_with_a_bomb_in_a_robustness_file_is_one_line(tmp_path):
+    path = _study(tmp_path, _bomb(9, 10, key="description"))
+    p = subprocess.run([sys.executable, "-m", "swarmnav", "study", "--spec", str(path), "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert "expands to more than" in p.stderr and "Traceback" not in p.stderr

@@ -112,3 +112,55 @@ def test_complete_seeds_counts_only_seeds_with_every_run():
     assert rb.complete_seeds(spec, keys, 3) == 3
     assert rb.complete_seeds(spec, keys[:5], 3) == 1   # seed 1 lacks a run
     assert rb.complete_seeds(spec, keys[3:], 3) == 0   # seed 0 lacks all
+
+
+def _small_study(tmp_path) -> Path:
+    f = tmp_path / "study.yaml"
+    f.write_text(f"name: s\nscenarios: [{STUDY.parents[1] / 'scenarios' / 'paper-wall.yaml'}]\nseeds: 1\n"
+                 "controllers: [paper]\nkinematics: [holonomic]\n"
+                 "noise:\n  ray_noise: {key: sensing.ray_noise, levels: [0, 0.1]}\n")
+    return f
+
+
+def _rows(study: Path) -> list[str]:
+    import json
+
+    spec = rb.load_study(study)
+    return [json.dumps(t | {"key": rb.task_key(t), "success": True, "arrived": 9, "robots": 9, "collisions": 0})
+            for t in rb.plan(spec)]
+
+
+def test_a_study_resumes_from_its_journal_and_drops_a_torn_last_line(tmp_path):
+    study = _small_study(tmp_path)
+    rows = _rows(study)
+    assert len(rows) == 2  # the none level and 0.1, one seed
+    out = tmp_path / "out"
+    out.mkdir()
+    journal = out / "rows.jsonl"
+    journal.write_text("\n".join(rows) + '\n{"key": "to')
+    done = rb.run_robustness(study, out, workers=1, docs=tmp_path / "docs", progress=False, report_only=True)
+    assert done["runs"] == 2
+    assert journal.read_text() == "\n".join(rows) + "\n"  # the torn tail cut away
+
+
+@pytest.mark.parametrize("field, value, words", [
+    ("success", "yes", "success: must be true or false"),
+    ("collisions", 1.5, "collisions: must be an integer"),
+    ("scenario", None, "scenario: must be text"),
+    ("level", [1], "level: must be a number, text or null"),
+])
+def test_a_malformed_study_journal_row_is_one_line_naming_the_line(tmp_path, field, value, words):
+    import json
+
+    from swarmnav.sweeps.errors import SweepError
+
+    study = _small_study(tmp_path)
+    rows = _rows(study)
+    bad = json.loads(rows[0]) | {field: value}
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "rows.jsonl").write_text(json.dumps(bad) + "\n" + rows[1] + "\n")
+    with pytest.raises(SweepError) as info:
+        rb.run_robustness(study, out, workers=1, docs=tmp_path / "docs", progress=False, report_only=True)
+    assert str(info.value).startswith(str(out / "rows.jsonl")) and "line 1: " in str(info.value)
+    assert words in str(info.value)
