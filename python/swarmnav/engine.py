@@ -4,15 +4,18 @@
 """
 from __future__ import annotations
 
+import inspect
 import time
 from typing import Optional
 
 import numpy as np
 
+from . import arguments
 from .python_controller import ControllerError
 from .result import Result
 from .scenario import Scenario
 from .scenario.estimates import check_run, steps_of
+from .scenario.limits import MAX_STEPS, MAX_THREADS
 from .world import build_world, controller_config, make_controller
 
 __all__ = ["build_world", "compose_metrics", "controller_config", "make_controller", "run"]
@@ -24,6 +27,9 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
     """Runs a scenario to its duration (or until every robot has arrived) and returns the result.
 
     ``progress``: a progress bar on stderr (None: only when the run lasts more than 2 s).
+    ``duration``: seconds to run instead of ``world.duration`` (its budgets are checked again);
+    less than one step (0 included) runs zero steps and records the start frame. A wrong type
+    of argument is a TypeError, a wrong value (-5 s, NaN) a ValueError.
     ``controller``: a Python controller object to run instead of the scenario's (an object with
     ``decide(batch)``, see swarmnav.python_controller).
     On Ctrl-C the KeyboardInterrupt carries the partial result as ``exc.result``
@@ -35,7 +41,9 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
     >>> swarmnav.run(s, progress=False).metrics["success"]
     True
     """
-    sim_duration = scenario.world.duration if duration is None else duration
+    scenario, threads, introspection, progress = _checked(scenario, threads, introspection, progress,
+                                                          stop_when_arrived, duration, controller)
+    sim_duration = scenario.world.duration if duration is None else float(duration)
     total = steps_of(sim_duration, scenario.world.dt)
     # The loader's budgets again, with this run's duration and introspection, before anything is built.
     check_run(scenario, steps=total, introspection=introspection, duration=duration)
@@ -67,6 +75,28 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
         if bar is not None:
             bar.close()
     return _collect(scenario, world, time.perf_counter() - started, interrupted, introspection)
+
+
+def _checked(scenario, threads, introspection, progress, stop_when_arrived, duration, controller) -> tuple:
+    """run()'s arguments checked: a wrong type is a TypeError, a wrong value (-5 s, NaN, a thread
+    count beyond the engine's) a ValueError, each naming the argument. A ``duration`` below one
+    step (0 included) is a run of zero steps; its budgets are checked with the scenario's."""
+    where = "swarmnav.run"
+    scenario = arguments.scenario(where, scenario)
+    threads = arguments.integer(where, "threads", threads, lo=0, hi=MAX_THREADS, none=True)
+    introspection = arguments.flag(where, "introspection", introspection)
+    progress = arguments.flag(where, "progress", progress, none=True)
+    arguments.flag(where, "stop_when_arrived", stop_when_arrived)
+    seconds = arguments.seconds(where, "duration", duration, none=True, zero=True)
+    if seconds is not None and seconds / scenario.world.dt > MAX_STEPS:  # before counting: it may be 1e300 s
+        raise ValueError(f"{where}: duration={seconds:g} s needs {seconds / scenario.world.dt:.3g} steps of "
+                         f"{scenario.world.dt:g} s, more than the engine's {MAX_STEPS:,}")
+    if controller is not None and not isinstance(controller, str) and (
+            inspect.isclass(controller) or not callable(getattr(controller, "decide", None))):
+        hint = "; make an instance" if inspect.isclass(controller) else ""
+        raise TypeError(f"{where}: controller must be an object with a decide(batch) method or a 'module:Class' "
+                        f"text, got {arguments.shown(controller)}{hint}")
+    return scenario, threads, introspection, progress
 
 
 def _collect(scenario: Scenario, world, wall_time: float, interrupted: bool, introspection: bool) -> Result:

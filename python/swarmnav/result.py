@@ -52,6 +52,10 @@ class Result:
         """Per-robot parameters (radius, vision_radius, group, target, goal_radius, ...)."""
         return self.scenario.robot_table()
 
+    def __getstate__(self) -> dict:
+        # The engine world sight_pairs() built is not picklable; it is built again on first use.
+        return {**self.__dict__, "_sight_world": None}
+
     def sight_pairs(self, frame: int) -> np.ndarray:
         """Pairs (i, j) of robots that saw each other at a recorded frame (K×2 int array)."""
         if self._sight_world is None:
@@ -103,9 +107,10 @@ def load_run(run_dir) -> Result:
     Every file is checked first (``swarmnav.run_folder``): a missing, damaged or disagreeing
     file raises ``RunFolderError`` (a ``ValueError``) naming the file and the problem.
     """
+    from . import arguments
     from . import run_folder as rf
 
-    d = Path(run_dir)
+    d = Path(arguments.path("swarmnav.load_run", "run_dir", run_dir))
     for name in rf.RUN_FILES:
         if not (d / name).is_file():
             raise FileNotFoundError(f"{d}: not a swarmnav run directory (no {name})")

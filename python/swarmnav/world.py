@@ -58,6 +58,11 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
     a Python controller object (``decide(batch)``, see swarmnav.python_controller) instead of
     the scenario's controller.
     """
+    from . import arguments
+
+    scenario = arguments.scenario("swarmnav.build_world", scenario)
+    threads = arguments.integer("swarmnav.build_world", "threads", threads, lo=0, hi=1024, none=True)
+    introspection = bool(arguments.flag("swarmnav.build_world", "introspection", introspection))
     w = scenario.world
     nthreads = threads if threads is not None else (w.threads or 0)
     world = core.World(dt=w.dt, threads=nthreads,

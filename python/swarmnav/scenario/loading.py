@@ -27,7 +27,10 @@ def load_scenario(path, overrides=()) -> Scenario:
     >>> s.world.seed, len(s.robot_table())
     (4, 9)
     """
-    source = os.fspath(path)
+    from .. import arguments
+
+    source = arguments.path("swarmnav.load_scenario", "path", path)
+    overrides = arguments.text_list("swarmnav.load_scenario", "overrides", overrides)
     try:
         with open(source, encoding="utf-8") as f:
             text = f.read()
@@ -68,6 +71,7 @@ def parse_scenario(doc: dict, source: str = "<dict>", overrides=()) -> Scenario:
     try:
         scenario = _resolve(scenario, source)
         scenario._source = source
+        scenario._doc = doc
         scenario._table = _check_and_place(scenario)
     except ScenarioError as exc:
         raise blame_override(exc, overridden) from None
@@ -83,7 +87,7 @@ def _resolve(scenario: Scenario, source: str) -> Scenario:
         for g in scenario.groups
     ]
     controller = checked_controller(scenario.controller, source)
-    return scenario.model_copy(update={"groups": groups, "controller": controller})
+    return scenario._replaced(groups=groups, controller=controller)
 
 
 

@@ -243,6 +243,9 @@ class Scenario(_Model):
 
     _source: str = PrivateAttr(default="<dict>")
     _table: Optional[RobotTable] = PrivateAttr(default=None)
+    # The document as it was checked (overrides applied, robot defaults not yet filled into the
+    # groups): model_copy(update=...) changes it and checks it again.
+    _doc: Optional[dict] = PrivateAttr(default=None)
 
     @field_validator("groups")
     @classmethod
@@ -289,12 +292,55 @@ class Scenario(_Model):
         """The fully-defaulted document (JSON-serialisable); ``parse_scenario`` reads it back."""
         return self.model_dump(mode="json")
 
+    def model_copy(self, *, update: Optional[Mapping[str, Any]] = None, deep: bool = False) -> Scenario:
+        """A copy. With ``update`` (top-level keys and their new values, as in pydantic) the changed
+        document is checked and laid out again as a loaded file is, so that ``run()`` sees every
+        change (the robots' start, a new ``robot:`` default in every group that did not set its own)
+        and a bad value is a ``ScenarioError`` naming the key. Pydantic's own copy checks nothing
+        and would keep the old robot layout."""
+        if not update:
+            return super().model_copy(deep=deep)
+        return self.checked_copy(update, "model_copy(update=...)")
+
+    def checked_copy(self, update: Mapping[str, Any], why: str) -> Scenario:
+        """This scenario with top-level keys replaced, checked like a loaded file; a problem in a
+        replaced key says ``why`` it was replaced."""
+        from .loading import parse_scenario  # the loader imports this module
+
+        if not isinstance(update, Mapping):
+            raise TypeError(f"Scenario.{why.split('(')[0]}: update must be a mapping of top-level keys, "
+                            f"got {type(update).__name__}")
+        doc = dict(self._doc) if self._doc is not None else self.to_dict()
+        for key, value in update.items():
+            doc[key] = _plain(value)
+        try:
+            return parse_scenario(doc, source=self.source)
+        except ScenarioError as exc:
+            if exc.path and exc.path[0] in update:
+                raise ScenarioError(exc.source, exc.path, f"{exc.reason} (set by {why})", exc.also) from None
+            raise
+
+    def _replaced(self, **update: Any) -> Scenario:
+        """Pydantic's unchecked copy, for the loader's own normalising steps."""
+        return super().model_copy(update=update)
+
     def __eq__(self, other: object) -> bool:
         # Equal when they describe the same scenario (the source and caches do not count).
         return isinstance(other, Scenario) and self.to_dict() == other.to_dict()
 
     __hash__ = None  # type: ignore[assignment]  # mutable-looking dict fields; never used as keys
 
+
+
+def _plain(value: Any) -> Any:
+    """Models (a World, a Group, ...) as the documents they were read from, for a new check."""
+    if isinstance(value, BaseModel):
+        return value.model_dump(mode="json")
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
 
 
 # --- pydantic errors -> ScenarioError ---------------------------------------------------

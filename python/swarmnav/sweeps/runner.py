@@ -50,7 +50,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Optional
 
-from .. import atomic
+from .. import arguments, atomic
 from .errors import SweepAborted, SweepError, SweepInterrupted
 from .executors import Executor, Stop, default_workers, executor_for
 from .journal import JOURNAL, Journal, read_journal
@@ -122,13 +122,19 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
     ``.outcome``) on Ctrl-C, SweepAborted when the executor fails; both after writing the tables.
     ``executor``: any ``swarmnav.sweeps.Executor`` instead of the one ``workers``/``client`` pick.
     """
+    where = "swarmnav.sweep"
+    if not isinstance(spec, (str, os.PathLike, dict, SweepSpec)):
+        raise TypeError(f"{where}: spec must be a spec file's path, a dict or a SweepSpec, got {arguments.shown(spec)}")
+    out = arguments.path(where, "out", out)
+    workers = arguments.integer(where, "workers", workers, lo=0, hi=4096, none=True)
+    arguments.flag(where, "resume", resume)
+    if client is not None and not callable(getattr(client, "submit", None)):
+        raise TypeError(f"{where}: client must be a distributed.Client, got {arguments.shown(client)}")
     spec = as_spec(spec)
     missing = [m for m in ("pandas", "pyarrow") if importlib.util.find_spec(m) is None]
     if missing:
         raise SweepAborted(f"sweeps need pandas and pyarrow ({' and '.join(missing)} missing): "
                            "pip install 'swarmnav[sweep]'")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
-        raise SweepError("workers", (), f"must be an integer >= 0 (got {workers!r})")
     out = Path(out)
     runs = plan(spec)
     by_key = {r.key: r for r in runs}

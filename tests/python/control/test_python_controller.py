@@ -219,9 +219,10 @@ def test_ctrl_c_inside_decide_keeps_the_partial_run():
 
 
 def test_not_a_controller():
-    with pytest.raises(ValueError, match="decide"):
+    # A wrong type of argument: TypeError naming it (swarmnav.arguments), before anything is built.
+    with pytest.raises(TypeError, match="swarmnav.run: controller must be an object with a decide"):
         swarmnav.run(scenario("open-field"), controller=object())
-    with pytest.raises(ValueError, match="make an instance"):
+    with pytest.raises(TypeError, match="make an instance"):
         swarmnav.run(scenario("open-field"), controller=TargetOnly)
 
 
