@@ -10,6 +10,7 @@ import sys
 from typing import Optional, Sequence
 
 from . import compare, pictures, runs, sweeps, tune
+from ..scenario.errors import printable
 from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, UsageError
 
 __all__ = ["EXIT_FAILED", "EXIT_INTERRUPTED", "EXIT_INVALID", "EXIT_OK", "UsageError", "build_parser", "main"]
@@ -23,6 +24,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _error(text: str) -> None:
+    # Messages quote file names and values as given: a control character in one must not act on
+    # the terminal (the loaders refuse them in names and values; a file name may still hold one).
+    print(printable(text, keep="\n"), file=sys.stderr)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from ..scenario import ScenarioError
 
@@ -30,16 +37,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         return args.func(args)
     except (ScenarioError, UsageError) as exc:
-        print(f"swarmnav: error: {exc}", file=sys.stderr)
+        _error(f"swarmnav: error: {exc}")
         return EXIT_INVALID
     except KeyboardInterrupt:
         print("swarmnav: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except OSError as exc:  # OutputError (full disk, ...), a missing file, --out naming a file, ...
-        print(f"swarmnav: error: {exc}", file=sys.stderr)
+        _error(f"swarmnav: error: {exc}")
         return EXIT_FAILED
     except RuntimeError as exc:  # the engine's NaN guard and friends
-        print(f"swarmnav: run failed: {exc}", file=sys.stderr)
+        _error(f"swarmnav: run failed: {exc}")
         return EXIT_FAILED
 
 

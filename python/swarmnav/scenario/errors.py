@@ -2,16 +2,40 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+import unicodedata
+from typing import Any, Optional
 
 from pydantic_core import PydanticCustomError
 
 
+#: Characters that reorder the text shown around them (a name could look like another).
+BIDI_CONTROLS = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
+
+
+def control_character(text: str, allowed: str = "") -> Optional[str]:
+    """The first character of ``text`` a terminal would act on (C0/C1 controls such as ESC, and
+    the bidirectional overrides) other than those in ``allowed``; None when there is none."""
+    for ch in text:
+        if (unicodedata.category(ch) == "Cc" or ch in BIDI_CONTROLS) and ch not in allowed:
+            return ch
+    return None
+
+
+def printable(text: str, keep: str = "") -> str:
+    """``text`` with every control character but those in ``keep`` written as an escape
+    (``\\x1b``), so that printing it cannot move the cursor, recolour or clear a terminal."""
+    if control_character(text, keep) is None:
+        return text
+    return "".join(ch.encode("unicode_escape").decode("ascii")
+                   if (unicodedata.category(ch) == "Cc" or ch in BIDI_CONTROLS) and ch not in keep else ch
+                   for ch in text)
+
+
 def format_path(path: tuple) -> str:
-    """``('groups', 0, 'start')`` -> ``'groups[0].start'``."""
+    """``('groups', 0, 'start')`` -> ``'groups[0].start'`` (control characters in keys escaped)."""
     out = ""
     for key in path:
-        out += f"[{key}]" if isinstance(key, int) else (f".{key}" if out else str(key))
+        out += f"[{key}]" if isinstance(key, int) else (f".{printable(str(key))}" if out else printable(str(key)))
     return out
 
 

@@ -10,7 +10,7 @@ from pydantic import BeforeValidator
 from pydantic_core import PydanticCustomError
 
 from . import geometry
-from .errors import fail, show, type_word
+from .errors import control_character, fail, printable, show, type_word
 from .limits import COORDINATE_LIMIT, INT_LIMIT, SCHEMA_VERSION
 
 _NUMBER_TEXT = re.compile(r"[-+]?(\d[\d_]*\.?[\d_]*|\.\d[\d_]*)([eE][-+]?\d+)?")
@@ -97,16 +97,24 @@ def _check_bool(value):
     return value
 
 
+def _no_controls(value: str, allowed: str) -> str:
+    ch = control_character(value, allowed)
+    if ch is not None:
+        raise fail(f"holds the control character {printable(ch)} (got {show(value)}): a terminal "
+                   "printing it would act on it (colours, cursor moves, a cleared screen); write plain text")
+    return value
+
+
 def _check_str(value):
     if not isinstance(value, str):
         raise fail(f"expected text, got {type_word(value)}; put it in quotes if it is meant as text")
-    return value
+    return _no_controls(value, "\n\t")  # line breaks and tabs are text (a description block)
 
 
 def _check_name(value):
     if not _check_str(value).strip():
         raise fail("must not be empty")
-    return value
+    return _no_controls(value, "")  # a name is one line: it is printed in progress bars and messages
 
 
 def check_version(value):

@@ -15,6 +15,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError, ValidationInfo, field_validator, model_validator
 
 from ..scenario import ScenarioError, format_path, parse_scenario
+from ..scenario.errors import control_character, printable
 from ..scenario.strict_yaml import MAX_DEPTH, YamlLimitError, load_yaml, too_deep, yaml_error_reason
 from .errors import SweepError
 from .tables import KEY_COLUMNS, RESULT_COLUMNS
@@ -56,8 +57,19 @@ def normal_key(key: Any, source: str, where: tuple) -> str:
     return ".".join(parts)
 
 
+def _plain_text(value: str, source: str, where: tuple, allowed: str = "\n\t") -> str:
+    """Text without control characters: grid values and names are printed in tables and messages."""
+    ch = control_character(value, allowed)
+    if ch is not None:
+        raise SweepError(source, where, f"holds the control character {printable(ch)} (got {value!r}): a terminal "
+                                        "printing it would act on it; write plain text")
+    return value
+
+
 def plain_value(value: Any, source: str, where: tuple) -> Any:
-    if value is None or isinstance(value, (bool, int, float, str)):
+    if isinstance(value, str):
+        return _plain_text(value, source, where)
+    if value is None or isinstance(value, (bool, int, float)):
         return value
     if isinstance(value, list):
         return [plain_value(v, source, where) for v in value]
@@ -203,7 +215,7 @@ class SweepSpec(BaseModel):
     def _text(cls, value: Any, info: ValidationInfo) -> Any:
         if not isinstance(value, str):
             raise SweepError(_context(info)[0], (str(info.field_name),), f"must be text (got {value!r})")
-        return value
+        return _plain_text(value, _context(info)[0], (str(info.field_name),), "" if info.field_name == "name" else "\n\t")
 
     @field_validator("exclude", mode="before")
     @classmethod
