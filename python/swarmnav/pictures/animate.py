@@ -366,9 +366,13 @@ def _write_mp4(scene: _Scene, frames, speed, fps, path: Path, bar, ffmpeg: str) 
             assert proc.stdin is not None and proc.stderr is not None
             proc.stdin.close()
             err = proc.stderr.read().decode(errors="replace").strip()
-            if proc.wait() != 0:
-                raise OutputError(f"cannot write {path}: ffmpeg failed: {err.splitlines()[-1] if err else '?'}")
-        os.replace(tmp, path)
+            if proc.wait() != 0:  # ffmpeg names the file it wrote: the temporary one, never shown
+                last = err.splitlines()[-1].replace(tmp, str(path)) if err else "?"
+                raise OutputError(f"cannot write {path}: ffmpeg failed: {last}")
+        try:
+            os.replace(tmp, path)
+        except OSError as exc:  # its message would name the temporary file
+            raise OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from exc
     except BaseException:
         if proc is not None and proc.poll() is None:
             proc.kill()
