@@ -47,6 +47,9 @@ def connect(address: str, wait: float = 8.0):
         import distributed
     except ImportError:
         raise UsageError("--scheduler needs Dask distributed: pip install 'swarmnav[dask]'") from None
+    from ..sweeps.dask_cluster import one_line_dask_logs
+
+    one_line_dask_logs()
     scheme, sep, rest = address.partition("://")
     if not sep:
         raise UsageError(f"--scheduler takes an address like tcp://HOST:PORT (got {address!r})")
@@ -156,7 +159,9 @@ def cmd_sweep(args) -> int:
         return EXIT_FAILED
     finally:
         if client is not None:
-            client.close()
+            from ..sweeps.dask_cluster import close_client
+
+            close_client(client)  # without Dask's tracebacks when the scheduler is gone
     _report(outcome, list(spec.grid), args.out, args.quiet)
     return EXIT_OK
 
@@ -209,7 +214,9 @@ def cmd_study(args) -> int:
         return EXIT_FAILED
     finally:
         if client is not None:
-            client.close()
+            from ..sweeps.dask_cluster import close_client
+
+            close_client(client)  # without Dask's tracebacks when the scheduler is gone
     _warn_engines(study.outcome)
     if not args.quiet:
         print(study.markdown, end="")

@@ -37,7 +37,9 @@ def cmd_tune(args) -> int:
         return EXIT_FAILED
     finally:
         if client is not None:
-            client.close()
+            from ..sweeps.dask_cluster import close_client
+
+            close_client(client)  # without Dask's tracebacks when the scheduler is gone
     if not args.quiet:
         print(outcome.report, end="")
     print(f"best values: {json.dumps(outcome.best)}; {outcome.elapsed:.1f} s; wrote {args.out}/report.md, "

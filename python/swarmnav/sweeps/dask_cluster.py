@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import collections
+import contextlib
 import dataclasses
 import hashlib
 import itertools
+import logging
 import os
 import threading
 import time
@@ -45,12 +47,22 @@ class DaskExecutor:
                 if not done:
                     if stop.requested:
                         break
+                    _check_connected(self.client)
                     wake.wait(0.2)
                     continue
                 for future in done:
                     task = inflight.pop(future)
                     if future.status == "finished":
-                        emit(task, future.result())
+                        try:  # the result is fetched from a worker: the scheduler may be gone by now
+                            result = future.result()
+                        except Exception:
+                            _check_connected(self.client)
+                            if resubmitted[id(task)] >= 3:
+                                raise
+                            resubmitted[id(task)] += 1
+                            queue.appendleft(task)
+                            continue
+                        emit(task, result)
                         continue
                     exc = future.exception() if future.status == "error" else None
                     if exc is not None and type(exc).__name__ == "KilledWorker":
@@ -61,9 +73,55 @@ class DaskExecutor:
                         resubmitted[id(task)] += 1
                         queue.appendleft(task)
                     else:
-                        raise SweepAborted(f"the Dask cluster failed a run ({future.status}): {exc!r}")
+                        why = f"{type(exc).__name__}: {' '.join(str(exc).split())}" if exc is not None else "no result"
+                        raise SweepAborted(f"the Dask cluster failed a run ({future.status}): {why}")
                 if stop.requested:  # the finished ones are in; drop the rest
                     break
         finally:
-            if inflight:
-                self.client.cancel(list(inflight))
+            if inflight and self.client.status == "running":
+                with contextlib.suppress(Exception):  # the scheduler may go away meanwhile
+                    self.client.cancel(list(inflight))
+
+
+def _check_connected(client: Any) -> None:
+    """SweepAborted once the client has given up on its scheduler: its futures would never finish
+    (the client tries to reconnect for a few seconds first, status 'connecting')."""
+    status = getattr(client, "status", "running")
+    if status in ("closing", "closed", "failed"):
+        address = getattr(getattr(client, "scheduler", None), "address", None) or "?"
+        raise SweepAborted(f"lost the Dask scheduler at {address} (the client is {status}; is the scheduler still running?)")
+
+
+@contextlib.contextmanager
+def _quiet_dask():
+    """Dask's own log lines (tracebacks of a broken connection) while the client closes: the
+    sweep has already said in one line what went wrong."""
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
+class _NoTraceback(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        record.exc_info, record.exc_text, record.stack_info = None, None, None
+        return True
+
+
+def one_line_dask_logs() -> None:
+    """Dask's log lines keep their one-line message but lose their tracebacks (for the command
+    line: when a connection breaks, the sweep says in one line what happened and what to do)."""
+    names = [n for n in logging.root.manager.loggerDict if n == "distributed" or n.startswith("distributed.")]
+    for name in names:
+        for handler in getattr(logging.getLogger(name), "handlers", []):
+            if not any(isinstance(f, _NoTraceback) for f in handler.filters):
+                handler.addFilter(_NoTraceback())
+
+
+def close_client(client: Any, timeout: float = 5.0) -> None:
+    """Closes a ``distributed.Client`` whatever state its scheduler is in, without tracebacks."""
+    with _quiet_dask(), contextlib.suppress(Exception):
+        client.close(timeout=timeout)

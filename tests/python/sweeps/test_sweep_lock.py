@@ -12,6 +12,10 @@ from pathlib import Path
 import pytest
 
 from support.long_run import LONG_RUN
+from support.processes import alive as _alive
+from support.processes import descendants as _descendants
+from support.processes import wait_for as _wait
+from support.tied import tied_popen
 
 pytest.importorskip("pandas")
 
@@ -22,46 +26,10 @@ def _spec(tmp_path: Path, seeds: int) -> Path:
     return tmp_path / "s.yaml"
 
 
-def _descendants(pid: int) -> set:
-    """Every live process below ``pid`` (from /proc)."""
-    parents = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if fields[0] != "Z":
-                parents[int(entry)] = int(fields[1])
-    out, frontier = set(), {pid}
-    while frontier:
-        frontier = {p for p, pp in parents.items() if pp in frontier} - out
-        out |= frontier
-    return out
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
-
-
 def _start(spec: Path, out: Path, workers: int) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "swarmnav", "sweep", str(spec), "--out", str(out),
-                             "--workers", str(workers), "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
-
-
-def _wait(cond, timeout: float, what: str):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        got = cond()
-        if got:
-            return got
-        time.sleep(0.2)
-    raise AssertionError(f"timed out waiting for {what}")
+    return tied_popen([sys.executable, "-m", "swarmnav", "sweep", str(spec), "--out", str(out),
+                       "--workers", str(workers), "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                      text=True, start_new_session=True)
 
 
 def test_a_second_sweep_into_the_same_out_is_refused(tmp_path):
