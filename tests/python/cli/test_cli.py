@@ -18,6 +18,8 @@ import pytest
 import swarmnav
 from swarmnav import cli
 from support.long_run import LONG_RUN, LONG_RUN_STEPS, _default_sigint
+from support.processes import cpu_seconds, wait_for
+from support.terminal import TerminalRun
 
 #: The sub-commands the README documents, in the order ``swarmnav --help`` lists them.
 COMMANDS = ["validate", "run", "demo", "params", "plot", "animate", "replay", "report", "sweep", "study", "tune", "compare"]
@@ -45,51 +47,40 @@ def test_params_lists_the_engine_table(capsys):
     assert [p["name"] for p in listed] == [p["name"] for p in swarmnav._core.controller_parameters("paper")]
 
 
-def _wait_for_cpu(pid: int, seconds: float, timeout: float) -> None:
-    """Until the process has used ``seconds`` of CPU time (the run is stepping: starting
-    Python and building the world take a fraction of that), or timeout. CPU time, not a
-    thread count or the wall clock: numpy's own threads appear at import, and a loaded
-    host stretches the start-up."""
-    tick = os.sysconf("SC_CLK_TCK")
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-        except FileNotFoundError:
-            return
-        if (int(fields[11]) + int(fields[12])) / tick >= seconds:  # utime + stime
-            return
-        time.sleep(0.05)
-
-
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
 def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_path):
+    """SIGINT once the run is stepping (its progress bar, on a pseudo-terminal, shows steps done),
+    then the stop is measured from the signal in CPU time, which a loaded host does not stretch:
+    the engine stops within 50 ms, so what remains is saving the partial run and exiting. A run
+    that went on stepping for a second after the signal would use two more CPU seconds (two
+    threads); the wall clock only guards against a hang (30 s)."""
     scenario = tmp_path / "long.yaml"
     scenario.write_text(LONG_RUN)
     out = tmp_path / "out"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "swarmnav", "run", str(scenario), "--out", str(out), "--threads", "2", "--no-plot"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
-    )
+    term = TerminalRun([sys.executable, "-m", "swarmnav", "run", str(scenario), "--out", str(out), "--threads", "2",
+                        "--no-plot"], tmp_path / "stdout", preexec_fn=_default_sigint)
     try:
-        _wait_for_cpu(proc.pid, 2.0, timeout=60)  # the run is stepping
-        assert proc.poll() is None, "the run ended before it could be interrupted"
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=30)
-        took = time.monotonic() - sent
+        wait_for(lambda: term.steps_shown(LONG_RUN_STEPS) > 0 or term.proc.poll() is not None, 120,
+                 "the progress bar to show steps done")
+        assert term.proc.poll() is None, "the run ended before it could be interrupted:\n" + term.text()
+        at_signal = cpu_seconds(term.proc.pid)
+        steps_before = term.steps_shown(LONG_RUN_STEPS)
+        term.proc.send_signal(signal.SIGINT)
+        code, cpu = term.finish(timeout=30)
     finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
-    assert proc.returncode == 130, stderr
-    assert took < 5.0, f"took {took:.1f} s to stop after SIGINT"
+        if term.proc.returncode is None:
+            term.proc.kill()
+            term.proc.wait()
+    stderr = term.text()
+    after = cpu - at_signal
+    assert code == 130, stderr
+    assert after < 1.5, f"{after:.2f} CPU seconds from SIGINT to exit (a run that went on stepping?)"
     assert "Traceback" not in stderr
     assert "interrupted: partial run written to" in stderr
     assert stderr.rstrip().endswith("swarmnav: interrupted")
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["interrupted"] is True
-    assert 0 < metrics["steps"] < LONG_RUN_STEPS
+    assert steps_before <= metrics["steps"] < LONG_RUN_STEPS  # stopped after what the bar showed, before the end
     assert metrics["success"] is False and metrics["robots"] == 100
     with np.load(out / "trajectory.npz") as z:
         positions, times = z["positions"], z["times"]
