@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import zipfile
 from pathlib import Path
 from typing import Optional
@@ -147,17 +148,45 @@ def read_npz(path: Path) -> dict:
     """Every array of an .npz file (no pickled objects), or RunFolderError if it is damaged."""
     try:
         with open(path, "rb") as f:  # closed even when np.load fails
+            _check_unpacked_size(f, path)
             z = np.load(f, allow_pickle=False)
             if not hasattr(z, "files"):
                 raise ValueError("a single .npy array, not an .npz archive")
             with z:
                 return {k: z[k] for k in z.files}
+    except RunFolderError:  # a ValueError of its own, already one line
+        raise
     except (zipfile.BadZipFile, EOFError, ValueError, KeyError, TypeError, zipfile.LargeZipFile) as exc:
         raise RunFolderError(path, None, f"damaged (truncated or not an .npz archive: {_one_line(exc)})") from None
     except OSError as exc:
         raise RunFolderError(path, None, f"cannot read: {exc.strerror or _one_line(exc)}") from None
     except MemoryError:
         raise RunFolderError(path, None, "an array is too large for memory") from None
+
+
+def memory_bytes() -> int:
+    """This machine's physical memory (0 when it cannot be told)."""
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return 0
+
+
+def _check_unpacked_size(f, path: Path) -> None:
+    """A compressed .npz can unpack to far more than its own size (zeros compress 1000:1): refuse
+    one whose arrays would not fit in memory, from the archive's directory, before unpacking.
+    The directory's sizes bound what is unpacked (zipfile reads no more than each entry says)."""
+    if not zipfile.is_zipfile(f):
+        f.seek(0)
+        return  # np.load says what it is
+    f.seek(0)
+    with zipfile.ZipFile(f) as archive:
+        unpacked = sum(info.file_size for info in archive.infolist())
+    f.seek(0)
+    memory = memory_bytes()
+    if memory and unpacked > memory:
+        raise RunFolderError(path, None, f"its arrays unpack to {unpacked:,} bytes, more than this machine's "
+                                         f"{memory:,} bytes of memory (a damaged or hostile archive?)")
 
 
 def _one_line(exc) -> str:
