@@ -13,7 +13,7 @@ Anything else fails: another exception type, a Box2D abort (each run happens in 
 child process, so an abort is reported with the document instead of killing the session),
 a non-finite state, or the NaN guard firing on a document the loader accepted.
 
-Profiles (docs/robustness.md):
+Profiles (docs/robustness.md, ``support.fuzzing``):
 
 - normal test run (``swarmnav-fuzz``): 200 mangled documents, 100 valid ones, 60 overrides;
 - long job (``swarmnav-fuzz-long``): ``SWARMNAV_FUZZ=long python -m pytest
@@ -23,7 +23,6 @@ Profiles (docs/robustness.md):
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 import os
@@ -34,38 +33,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from support.fuzzing import COMMON as _COMMON
+from support.fuzzing import PROFILE, YAML_SPLICES, garble, key_paths, mangle, share
 from swarmnav import _core
 from swarmnav.engine import build_world
 from swarmnav.scenario import ScenarioError, load_scenario
-
-# When a test fails, Hypothesis's pytest plugin imports this module (and libcst) to suggest a
-# patch; libcst's import warns, and filterwarnings = error then turns the report of a real
-# failure into an INTERNALERROR that hides the failing example. Import it now, quietly.
-with warnings.catch_warnings():
-    warnings.simplefilter("ignore", DeprecationWarning)
-    try:
-        import hypothesis.extra._patching  # noqa: F401
-    except ImportError:  # libcst not installed: the plugin then skips the patch
-        pass
-
-# --- profiles ----------------------------------------------------------------------------------
-
-_COMMON = dict(deadline=None, print_blob=True,
-               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much])
-settings.register_profile("swarmnav-fuzz", max_examples=200, **_COMMON)
-settings.register_profile("swarmnav-fuzz-long", max_examples=10_000, **_COMMON)
-FUZZ = os.environ.get("SWARMNAV_FUZZ", "normal")
-PROFILE = settings.get_profile("swarmnav-fuzz-long" if FUZZ == "long" else "swarmnav-fuzz")
-if os.environ.get("SWARMNAV_FUZZ_EXAMPLES"):
-    PROFILE = settings(PROFILE, max_examples=int(os.environ["SWARMNAV_FUZZ_EXAMPLES"]))
-
-
-def share(fraction: float) -> settings:
-    """The profile with ``fraction`` of its examples (the mangled documents get them all)."""
-    return settings(PROFILE, max_examples=max(1, int(PROFILE.max_examples * fraction)))
 
 #: Steps run per accepted document (all of them when the scenario is shorter).
 STEPS = 40
@@ -182,64 +157,13 @@ def valid_document(draw) -> dict:
 
 # --- mangled documents -------------------------------------------------------------------------
 
-JUNK = st.one_of(
-    st.none(), st.booleans(), st.text(max_size=12), st.integers(-(2**70), 2**70),
-    st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([float("nan"), float("inf"), -float("inf")]),
-    st.lists(st.one_of(st.integers(-5, 5), st.floats(allow_nan=True)), max_size=4),
-    st.dictionaries(st.text(max_size=6), st.integers(), max_size=2),
-)  # fmt: skip
-
-
-def key_paths(node, prefix=()):
-    """Every key path into a document (mappings and lists), the root excluded."""
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield prefix + (k,)
-            yield from key_paths(v, prefix + (k,))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield prefix + (i,)
-            yield from key_paths(v, prefix + (i,))
-
-
-def _parent(doc, path):
-    node = doc
-    for key in path[:-1]:
-        node = node[key]
-    return node
-
-
 @st.composite
 def mangled_document(draw) -> str:
     doc = draw(valid_document())
-    for _ in range(draw(st.integers(1, 3))):
-        paths = list(key_paths(doc))
-        if not paths:
-            break
-        path = draw(st.sampled_from(paths))
-        parent = _parent(doc, path)
-        action = draw(st.sampled_from(["junk", "junk", "delete", "unknown-key", "empty", "scale"]))
-        if action == "junk":
-            parent[path[-1]] = draw(JUNK)
-        elif action == "delete":
-            del parent[path[-1]]
-        elif action == "unknown-key" and isinstance(parent, dict):
-            parent[draw(st.sampled_from(["nmae", "raduis", "colour", "seeds", "Count", "grid "]))] = draw(JUNK)
-        elif action == "empty":
-            parent[path[-1]] = draw(st.sampled_from([[], {}, "", 0]))
-        elif action == "scale" and isinstance(parent[path[-1]], (int, float)) and not isinstance(parent[path[-1]], bool):
-            factor = draw(st.sampled_from([-1, 0, 1e-9, 1e6, 1e300]))
-            value = parent[path[-1]] * factor
-            parent[path[-1]] = int(value) if isinstance(parent[path[-1]], int) and math.isfinite(value) else value
+    mangle(draw, doc)
     text = yaml.safe_dump(doc, sort_keys=draw(st.booleans()), default_flow_style=draw(st.sampled_from([None, True, False])),
                           allow_unicode=True)  # fmt: skip
-    for _ in range(draw(st.integers(0, 2))):  # garble the text itself now and then
-        if not text:
-            break
-        i = draw(st.integers(0, len(text) - 1))
-        j = draw(st.integers(i, min(len(text), i + 12)))
-        text = text[:i] + draw(st.sampled_from(["", "\n", ": ", "- ", "{", "]", "\t", "1e3", ".nan", "no", "&a *a", "!!python/object:os.system ", "\x00"])) + text[j:]  # fmt: skip
-    return text
+    return garble(draw, text, YAML_SPLICES)  # garble the text itself now and then
 
 
 # --- the property -----------------------------------------------------------------------------
