@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pydantic import BaseModel
 
 import swarmnav
 from swarmnav.scenario import ScenarioError, estimates, parse_scenario
@@ -113,11 +114,15 @@ def test_too_many_robots_are_refused_before_placement(counts, blamed):
 
 def test_exactly_the_limit_passes_the_count_check():
     s = parse_scenario(doc())
-    big = s.model_copy(update={"groups": [s.groups[0].model_copy(update={"count": estimates.MAX_ROBOTS})]})
-    estimates.check_robot_count(big, "x.yaml")  # placing a million robots is not this test's business
-    over = s.model_copy(update={"groups": [s.groups[0].model_copy(update={"count": estimates.MAX_ROBOTS + 1})]})
+    # pydantic's own, unchecked copy (Scenario.model_copy checks and places the robots again):
+    # placing a million robots is not this test's business
+    big = BaseModel.model_copy(s, update={"groups": [s.groups[0].model_copy(update={"count": estimates.MAX_ROBOTS})]})
+    estimates.check_robot_count(big, "x.yaml")
+    over = BaseModel.model_copy(s, update={"groups": [s.groups[0].model_copy(update={"count": estimates.MAX_ROBOTS + 1})]})
     with pytest.raises(ScenarioError):
         estimates.check_robot_count(over, "x.yaml")
+    with pytest.raises(ScenarioError, match="1,000,001 robots in all"):  # the checked copy: refused before placing
+        s.model_copy(update={"groups": [s.groups[0].model_copy(update={"count": estimates.MAX_ROBOTS + 1})]})
 
 
 def test_ten_million_robots_through_the_cli_is_one_line(tmp_path):
