@@ -7,6 +7,7 @@ The swarm here has no obstacles and a vision radius of 10^6 m: every one of its 
 the 299 others, so each frame has exactly 300 x 299 / 2 = 44,850 pairs."""
 from __future__ import annotations
 
+import gc
 import signal
 import time
 
@@ -126,6 +127,11 @@ def test_ctrl_c_stops_a_long_picture_within_a_second(crowd):
         raise KeyboardInterrupt
 
     old = signal.signal(signal.SIGALRM, interrupt)
+    # A gc callback that Python code installed (Hypothesis times the collector once it has run a
+    # test in this session) swallows an exception raised while it runs ("Exception ignored in
+    # gc_callback"); drawing collects often, so the interrupt would often land there.
+    callbacks = gc.callbacks[:]
+    gc.callbacks.clear()
     try:
         signal.setitimer(signal.ITIMER_REAL, 0.2)
         started = time.perf_counter()
@@ -136,6 +142,7 @@ def test_ctrl_c_stops_a_long_picture_within_a_second(crowd):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+        gc.callbacks[:] = callbacks
         plt.close(fig)
 
 
