@@ -15,7 +15,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError, ValidationInfo, field_validator, model_validator
 
 from ..scenario import ScenarioError, format_path, parse_scenario
-from ..scenario.errors import control_character, printable
+from ..scenario.errors import control_character, printable, show
 from ..scenario.strict_yaml import MAX_DEPTH, YamlLimitError, load_yaml, too_deep, yaml_error_reason
 from .errors import SweepError
 from .tables import KEY_COLUMNS, RESULT_COLUMNS
@@ -69,6 +69,8 @@ def _plain_text(value: str, source: str, where: tuple, allowed: str = "\n\t") ->
 def plain_value(value: Any, source: str, where: tuple) -> Any:
     if isinstance(value, str):
         return _plain_text(value, source, where)
+    if isinstance(value, float) and not math.isfinite(value):  # no scenario value may be one, and JSON has none
+        raise SweepError(source, where, f"must be a finite number (got {show(value)})")
     if value is None or isinstance(value, (bool, int, float)):
         return value
     if isinstance(value, list):

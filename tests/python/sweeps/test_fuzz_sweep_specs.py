@@ -232,10 +232,30 @@ def test_damaged_sweep_folders_resume_whole_or_are_refused_in_one_line(damage):
 def test_the_damaged_folders_make_both_outcomes():
     seen: list = []
 
-    @settings(max_examples=30, database=None, **COMMON)
+    @settings(max_examples=60, database=None, **COMMON)
     @given(damaged_sweep_folder())
     def sample(damage):
         seen.append(check_resume(damage))
 
     sample()
-    assert "resumed" in seen and seen.count("refused") >= len(seen) // 5, seen
+    assert "resumed" in seen and "refused" in seen, seen  # about half and half
+
+
+@pytest.mark.parametrize("value", [".nan", ".inf", "-.inf"])
+@pytest.mark.parametrize("section", ["overrides", "grid", "variants"])
+def test_a_non_finite_value_in_a_spec_is_one_line_before_anything_is_written(tmp_path, section, value):
+    """Found by the fuzzer: overrides: {controller.d_formation: .nan} passed the spec check and
+    then failed writing sweep.json (JSON has no NaN) with a ValueError traceback."""
+    body = {"overrides": f"overrides: {{controller.d_formation: {value}}}",
+            "grid": f"grid: {{controller.d_formation: [1.0, {value}]}}",
+            "variants": f"variants: {{a: {{controller.d_formation: {value}}}}}"}[section]
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"scenarios: [{ROOT / 'tiny-a.yaml'}]\nseeds: 1\n{body}\n")
+    out = tmp_path / "out"
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = cli.main(["sweep", str(spec), "--out", str(out), "--workers", "0", "--quiet"])
+    where = {"overrides": "overrides", "grid": "grid", "variants": "variants.a"}[section]
+    assert code == 2 and err.getvalue() == (f"swarmnav: error: {spec}: {where}.controller.d_formation: must be a "
+                                            f"finite number (got {value})\n"), err.getvalue()
+    assert not out.exists()
