@@ -1,6 +1,7 @@
 #include "swarmnav/control/clustering.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace swarmnav {
 
@@ -50,20 +51,51 @@ bool sequentialPass(std::vector<VirtualObstacle>& ring, double threshold, Cluste
   return merged;
 }
 
-bool smallestPairMerge(std::vector<VirtualObstacle>& ring, double threshold, ClusterAveraging averaging) {
-  const std::size_t m = ring.size();
-  std::size_t best = 0;
-  double best_angle = 1e300;
-  for (std::size_t k = 0; k < m; ++k) {
-    if (m == 2 && k == 1) break;  // two clusters are one pair, not two
-    const double a = angleBetween(ring[k].mean, ring[(k + 1) % m].mean);
-    if (a < best_angle) best_angle = a, best = k;
+/// Smallest pair first, until no pair of angular neighbours is below the threshold: the same
+/// merges, in the same order, as measuring every adjacent pair with angleBetween afresh after
+/// each merge and merging the first smallest one, with fewer atan2 calls:
+/// - A merge changes only the two pairs that touch the merged cluster: only they are measured
+///   again; the others keep their angle, shifted with the ring.
+/// - A pair whose angle is surely not below the threshold (a·b ≤ 0, or |a × b| above a·b times
+///   tan(threshold) widened by 1e-9, far beyond the rounding of both products and of atan2) gets
+///   no atan2: it is never merged, and never the smallest pair of a merge that happens, so its
+///   value does not matter; it is kept as +∞.
+/// (The angles below the threshold do need atan2: the raw hits of neighbouring rays are all one
+/// ray spacing apart, so their order, ties included, is the order of the rounded atan2 values.)
+void smallestFirstMerges(std::vector<VirtualObstacle>& ring, double threshold, ClusterAveraging averaging) {
+  const bool screen = threshold > 0 && threshold < 1.5;
+  thread_local double tan_of = 0.0, tan_hi = 0.0;  // the threshold is the same call after call
+  if (screen && threshold != tan_of) tan_of = threshold, tan_hi = std::tan(threshold) * (1 + 1e-9);
+  constexpr double kSurelyAbove = std::numeric_limits<double>::infinity();
+  auto pairAngle = [&](const Vec2& a, const Vec2& b) {
+    if (screen) {
+      const double d = a.dot(b);
+      if (!(d > 0) || std::abs(cross(a, b)) > d * tan_hi) return kSurelyAbove;
+    }
+    return angleBetween(a, b);
+  };
+  std::size_t m = ring.size();
+  thread_local std::vector<double> angle;  // angle[k]: between ring[k] and ring[(k + 1) % m]
+  angle.resize(m);
+  for (std::size_t k = 0; k < m; ++k) angle[k] = pairAngle(ring[k].mean, ring[(k + 1) % m].mean);
+  while (m > 1) {
+    const std::size_t pairs = m == 2 ? 1 : m;  // two clusters are one pair, not two
+    std::size_t best = 0;
+    double best_angle = 1e300;
+    for (std::size_t k = 0; k < pairs; ++k)
+      if (angle[k] < best_angle) best_angle = angle[k], best = k;
+    if (!(best_angle < threshold)) return;
+    const std::size_t bi = (best + 1) % m;
+    ring[best] = merge(ring[best], ring[bi], averaging);
+    ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(bi));
+    angle.erase(angle.begin() + static_cast<std::ptrdiff_t>(bi));
+    --m;
+    if (m < 2) return;
+    // The merged cluster's index after the erase, and the two pairs it is part of.
+    const std::size_t mi = bi == 0 ? m - 1 : best, before = (mi + m - 1) % m;
+    angle[before] = pairAngle(ring[before].mean, ring[mi].mean);
+    angle[mi] = pairAngle(ring[mi].mean, ring[(mi + 1) % m].mean);
   }
-  if (!(best_angle < threshold)) return false;
-  const std::size_t bi = (best + 1) % m;
-  ring[best] = merge(ring[best], ring[bi], averaging);
-  ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(bi));
-  return true;
 }
 
 }  // namespace
@@ -73,8 +105,11 @@ void clusterObstacles(Span<ObstacleReading> readings, double threshold, ClusterA
   out.clear();
   for (const ObstacleReading& r : readings) out.push_back({r.offset, r.offset, r.distance, 1});
   // Merge until no pair of angular neighbours is below the threshold (paper 2.4).
-  while (out.size() > 1 && (order == ClusterOrder::Sequential ? sequentialPass(out, threshold, averaging)
-                                                               : smallestPairMerge(out, threshold, averaging))) {
+  if (order == ClusterOrder::Sequential) {
+    while (out.size() > 1 && sequentialPass(out, threshold, averaging)) {
+    }
+  } else {
+    smallestFirstMerges(out, threshold, averaging);
   }
   for (auto& v : out) v.distance = distance == ClusterDistance::Nearest ? v.nearest.norm() : v.mean.norm();
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "swarmnav/control/clustering.hpp"
@@ -250,4 +251,114 @@ TEST(Clustering, SmallestFirstKeepsAWallAsSeveral) {
   for (const auto& o : out) members += o.count;
   EXPECT_EQ(members, static_cast<int>(hits.size()));
   for (std::size_t k = 0; k + 1 < out.size(); ++k) EXPECT_GE(angleBetween(out[k].mean, out[k + 1].mean), 25 * kDeg);
+}
+
+namespace {
+
+// Smallest pair first as the paper states it, with nothing saved between merges: measure every
+// pair of angular neighbours, merge the first smallest one below the threshold, repeat.
+VirtualObstacle referenceMerge(const VirtualObstacle& a, const VirtualObstacle& b, ClusterAveraging averaging) {
+  VirtualObstacle m;
+  m.count = a.count + b.count;
+  const double la = a.mean.norm(), lb = b.mean.norm();
+  const double wa = averaging == ClusterAveraging::Plain ? 0.5 : double(a.count) / m.count;
+  const Vec2 dir = wa * a.mean / la + (1 - wa) * b.mean / lb;
+  m.mean = dir.normalized() * (wa * la + (1 - wa) * lb);
+  m.nearest = a.nearest.squaredNorm() <= b.nearest.squaredNorm() ? a.nearest : b.nearest;
+  return m;
+}
+
+std::vector<VirtualObstacle> referenceSmallestFirst(const std::vector<ObstacleReading>& readings, double threshold,
+                                                    ClusterAveraging averaging, ClusterDistance distance) {
+  std::vector<VirtualObstacle> ring;
+  for (const auto& r : readings) ring.push_back({r.offset, r.offset, r.distance, 1});
+  while (ring.size() > 1) {
+    const std::size_t m = ring.size();
+    std::size_t best = 0;
+    double best_angle = 1e300;
+    for (std::size_t k = 0; k < (m == 2 ? 1 : m); ++k) {
+      const double a = angleBetween(ring[k].mean, ring[(k + 1) % m].mean);
+      if (a < best_angle) best_angle = a, best = k;
+    }
+    if (!(best_angle < threshold)) break;
+    const std::size_t bi = (best + 1) % m;
+    ring[best] = referenceMerge(ring[best], ring[bi], averaging);
+    ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(bi));
+  }
+  for (auto& v : ring) v.distance = distance == ClusterDistance::Nearest ? v.nearest.norm() : v.mean.norm();
+  return ring;
+}
+
+}  // namespace
+
+// The engine's smallest-first clustering measures only the pairs a merge changed and skips the
+// atan2 of pairs surely above the threshold: it must give the same clusters, bit for bit, as
+// measuring everything afresh. Random rings of ray hits (runs of neighbouring rays on one
+// obstacle, lone hits, exactly equal spacings for ties), many thresholds, both averagings.
+TEST(Clustering, SmallestFirstIsTheDefinitionBitForBit) {
+  std::uint64_t state = 12345;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  const double thresholds_deg[] = {1, 5, 11.25, 11.25 + 1e-9, 11.25 - 1e-9, 20, 25, 45, 60, 85.9, 89, 100, 170, 180};
+  int cases = 0, merges = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int rays = trial % 3 == 0 ? 16 : (trial % 3 == 1 ? 32 : 48);
+    std::vector<ObstacleReading> hits;
+    const bool even = trial % 10 == 0;  // every ray, one distance: all adjacent angles equal in exact arithmetic
+    const double hit_share = next();
+    for (int k = 0; k < rays; ++k) {
+      if (!even && next() > hit_share) continue;
+      const double jitter = even ? 0.0 : (next() - 0.5) * 0.3;
+      hits.push_back(hitAt(360.0 * k / rays + jitter, even ? 2.0 : 0.3 + 3.7 * next(), k));
+    }
+    for (double t : thresholds_deg)
+      for (auto avg : {ClusterAveraging::Plain, ClusterAveraging::Weighted}) {
+        std::vector<VirtualObstacle> got;
+        clusterObstacles({hits.data(), hits.size()}, t * kDeg, avg, ClusterDistance::Nearest, got,
+                         ClusterOrder::SmallestFirst);
+        const auto want = referenceSmallestFirst(hits, t * kDeg, avg, ClusterDistance::Nearest);
+        ASSERT_EQ(got.size(), want.size()) << "trial " << trial << " threshold " << t;
+        for (std::size_t k = 0; k < got.size(); ++k) {
+          ASSERT_EQ(got[k].mean.x(), want[k].mean.x()) << "trial " << trial << " threshold " << t;
+          ASSERT_EQ(got[k].mean.y(), want[k].mean.y());
+          ASSERT_EQ(got[k].nearest.x(), want[k].nearest.x());
+          ASSERT_EQ(got[k].nearest.y(), want[k].nearest.y());
+          ASSERT_EQ(got[k].distance, want[k].distance);
+          ASSERT_EQ(got[k].count, want[k].count);
+        }
+        ++cases;
+        merges += static_cast<int>(hits.size() - got.size());
+      }
+  }
+  EXPECT_EQ(cases, 3000 * 14 * 2);
+  EXPECT_GT(merges, 100000);  // the rings really were merged, many times
+}
+
+// Two pairs whose angles round to the same double while their tan θ differ: the definition
+// merges the first of the two (ties go to the first pair), whatever order tan θ would give.
+TEST(Clustering, SmallestFirstBreaksRoundedTiesByTheFirstPair) {
+  int found = 0;
+  for (int k = 0; k < 4000 && found < 10; ++k) {
+    // c mirrors a across b (the same angle exactly), then moves by a few units in the last place.
+    const double deg = 9 + 0.001 * k;
+    const Vec2 a(2 * std::cos(deg * kDeg), -2 * std::sin(deg * kDeg)), b(2.0, 0.0);
+    Vec2 c(a.x(), -a.y());
+    for (int ulps = 0; ulps < 1 + k % 6; ++ulps) c.y() = std::nextafter(c.y(), 0.0);
+    const double first = angleBetween(a, b), second = angleBetween(b, c);
+    const double tan_first = std::abs(cross(a, b)) / a.dot(b), tan_second = std::abs(cross(b, c)) / b.dot(c);
+    if (!(first == second && tan_second < tan_first)) continue;
+    ++found;
+    const std::vector<ObstacleReading> hits = {{a, a.norm(), 0}, {b, b.norm(), 1}, {c, c.norm(), 2}};
+    std::vector<VirtualObstacle> got;
+    // Between the tie and the 1.5 θ from the merged pair to c: exactly one merge.
+    clusterObstacles({hits.data(), hits.size()}, 1.3 * first, ClusterAveraging::Plain, ClusterDistance::Nearest, got,
+                     ClusterOrder::SmallestFirst);
+    ASSERT_EQ(got.size(), 2u) << "k " << k;
+    EXPECT_EQ(got[0].count, 2);  // a and b merged, c alone
+    EXPECT_EQ(got[1].count, 1);
+    EXPECT_EQ(got[1].mean, c);
+  }
+  EXPECT_EQ(found, 10);
 }
