@@ -39,7 +39,7 @@ from .limits import (
     OVERLAP_TOLERANCE,
     SCHEMA_VERSION,
 )
-from .loading import load_scenario, parse_scenario
+from .loading import PreparedScenario, load_scenario, parse_scenario, prepare_scenario
 from .overrides import apply_overrides
 from .schema import OBSTACLE_KINDS, ROBOT_KEYS, RobotTable, Scenario
 from .strict_yaml import StrictLoader, yaml_error_reason
@@ -67,5 +67,7 @@ __all__ = [
     "traps",
     "load_scenario",
     "parse_scenario",
+    "prepare_scenario",
+    "PreparedScenario",
     "yaml_error_reason",
 ]

@@ -10,6 +10,7 @@ from . import estimates
 from .checks import check_float32_shapes, check_groups, check_start_overlaps, check_targets, check_time
 from .controller import checked_controller
 from .errors import ScenarioError, type_word
+from .limits import INT_LIMIT
 from .overrides import apply_parsed, parse_overrides
 from .placement import place_robots
 from .robot_models import GroupActuation, GroupSensing, merged_section
@@ -54,6 +55,47 @@ def parse_scenario(doc: dict, source: str = "<dict>", overrides=()) -> Scenario:
     >>> s.robot_table().position.tolist(), s.world.dt
     ([[0.0, 0.0], [1.0, 0.0]], 0.03)
     """
+    return prepare_scenario(doc, source, overrides).place()
+
+
+class PreparedScenario:
+    """A scenario document validated and checked in everything that does not depend on the
+    seed (the schema, the controller's parameter table, the groups, the time step, the obstacle
+    and float32 shape checks, the targets), its robots not yet placed. ``place(seed)`` places
+    them: a sweep's runs that differ only in their seed repeat just that part.
+
+    ``prepare_scenario(doc, src, ov).place(seed)`` is ``parse_scenario(doc, src, ov + [f"world.seed={seed}"])``
+    for a valid seed, including every error it raises.
+    """
+
+    def __init__(self, scenario: Scenario, source: str, overridden: list):
+        self._scenario, self._source, self._overridden = scenario, source, overridden
+
+    def place(self, seed: int | None = None) -> Scenario:
+        """The checked Scenario with its robots placed (with ``world.seed = seed`` when given)."""
+        scenario = self._scenario
+        overridden = self._overridden
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= INT_LIMIT:
+                raise ValueError(f"seed must be an integer in [0, {INT_LIMIT}], got {seed!r}")
+            # What the override world.seed=SEED does to the document, and to the model.
+            doc = dict(scenario._doc or {})
+            doc["world"] = {**(doc.get("world") or {}), "seed": seed}
+            scenario = scenario._replaced(world=scenario.world.model_copy(update={"seed": seed}))
+            scenario._doc = doc
+            overridden = overridden + [(("world", "seed"), f"world.seed={seed}")]
+        else:
+            scenario = scenario._replaced()
+        try:
+            scenario._source = self._source
+            scenario._table = _place_and_check(scenario)
+        except ScenarioError as exc:
+            raise blame_override(exc, overridden) from None
+        return scenario
+
+
+def prepare_scenario(doc: dict, source: str = "<dict>", overrides=()) -> PreparedScenario:
+    """Everything of ``parse_scenario`` that does not depend on the seed (see PreparedScenario)."""
     source = str(source)
     if not isinstance(doc, dict):
         got = "an empty document" if doc is None else type_word(doc)
@@ -72,10 +114,10 @@ def parse_scenario(doc: dict, source: str = "<dict>", overrides=()) -> Scenario:
         scenario = _resolve(scenario, source)
         scenario._source = source
         scenario._doc = doc
-        scenario._table = _check_and_place(scenario)
+        _check(scenario)
     except ScenarioError as exc:
         raise blame_override(exc, overridden) from None
-    return scenario
+    return PreparedScenario(scenario, source, overridden)
 
 
 def _resolve(scenario: Scenario, source: str) -> Scenario:
@@ -92,8 +134,8 @@ def _resolve(scenario: Scenario, source: str) -> Scenario:
 
 
 
-def _check_and_place(s: Scenario) -> RobotTable:
-    """Everything one model cannot check alone; returns the robot table."""
+def _check(s: Scenario) -> None:
+    """Everything one model cannot check alone that does not depend on the seed."""
     src = s.source
     check_groups(s, src)
     estimates.check_robot_count(s, src)  # before a single robot is placed
@@ -101,6 +143,12 @@ def _check_and_place(s: Scenario) -> RobotTable:
     specs = s.obstacle_specs()
     check_float32_shapes(s, specs, src)
     check_targets(s, specs, src)
+
+
+def _place_and_check(s: Scenario) -> RobotTable:
+    """The seed's part: place the robots, check their starts; returns the robot table."""
+    src = s.source
+    specs = s.obstacle_specs()
     table = place_robots(s, specs, src)
     check_start_overlaps(s, table, specs, src)
     estimates.check_memory(s, src, table, estimates.steps_of(s.world.duration, s.world.dt))

@@ -1,10 +1,12 @@
 """One run of a sweep, as a worker runs it: never raises for a bad run, reports its status."""
 from __future__ import annotations
 
+import collections
 import contextlib
 import functools
 import hashlib
 import os
+import re
 import signal
 import socket
 import time
@@ -12,7 +14,7 @@ import traceback
 from pathlib import Path
 
 from ..engine import run
-from ..scenario import ScenarioError, parse_scenario
+from ..scenario import PreparedScenario, Scenario, ScenarioError, parse_scenario, prepare_scenario
 
 
 def run_task(task: dict) -> dict:
@@ -24,7 +26,7 @@ def run_task(task: dict) -> dict:
     out: dict = {"key": task["key"], "status": "ok", "message": "",
                  "worker": f"{socket.gethostname()}:{os.getpid()}", "engine": engine_build()}
     try:
-        scenario = parse_scenario(task["doc"], source=task["source"], overrides=task["overrides"])
+        scenario = scenario_of(task)
         m = run(scenario, threads=1, progress=False).metrics
         out.update(
             success=bool(m["success"]), arrived=m["arrived"], robots=m["robots"],
@@ -46,6 +48,38 @@ def run_task(task: dict) -> dict:
         out.update(status="error", message=error_text(exc))
     out["task_time"] = round(time.perf_counter() - started, 6)
     return out
+
+
+_SEED_OVERRIDE = re.compile(r"world\.seed=([0-9]+)")
+_PREPARED_KEPT = 8
+_prepared: collections.OrderedDict[tuple, PreparedScenario] = collections.OrderedDict()
+
+
+def scenario_of(task: dict) -> Scenario:
+    """``parse_scenario`` of the task's document and overrides, the same Scenario and the same
+    errors. The runs of a sweep mostly differ in their seed alone, the plan's last override: the
+    seed-independent part (validation, the controller's table, the shape and target checks) is
+    prepared once per worker for each document and other overrides; each run places its robots.
+    Any error is left to ``parse_scenario`` itself, so its message cannot differ."""
+    doc, source, overrides = task["doc"], task["source"], list(task["overrides"])
+    match = _SEED_OVERRIDE.fullmatch(overrides[-1]) if overrides and isinstance(overrides[-1], str) else None
+    if match is None:
+        return parse_scenario(doc, source=source, overrides=overrides)
+    # repr, not a digest of the values: two documents share a key only when they print alike
+    # (1 and 1.0, True and 1, "1" and 1 do not).
+    key = (repr(source), repr(doc), repr(overrides[:-1]))
+    try:
+        prepared = _prepared.get(key)
+        if prepared is None:
+            prepared = prepare_scenario(doc, source=source, overrides=overrides[:-1])
+            _prepared[key] = prepared
+            while len(_prepared) > _PREPARED_KEPT:
+                _prepared.popitem(last=False)
+        else:
+            _prepared.move_to_end(key)
+        return prepared.place(int(match.group(1)))
+    except (ScenarioError, ValueError):
+        return parse_scenario(doc, source=source, overrides=overrides)
 
 
 @functools.lru_cache(maxsize=None)
