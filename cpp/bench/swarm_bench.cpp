@@ -55,6 +55,10 @@ struct Options {
   bool introspection = false;
   std::string controller = "paper";  // --controller KIND: paper, target, or a comparison method kind
   bool converge = false;     // --converge: the target at the crowd's centre instead of far ahead
+  SensingDef sensing;        // --model KEY=VALUE: the robot models (all off by default)
+  ActuationDef actuation;
+  KinematicsDef kinematics;
+  std::vector<std::string> models;  // the --model arguments as given, for the JSON
 };
 
 const char* kUsage =
@@ -62,6 +66,7 @@ const char* kUsage =
     "                   [--obstacle-density D] [--seed K] [--warmup W] [--ahead A]\n"
     "                   [--record K] [--float32] [--no-bodies] [--hash] [--json] [--introspection]\n"
     "                   [--controller paper|target|orca|social_force|bug2|potential_field]\n"
+    "                   [--model KEY=VALUE ...]\n"
     "  --robots N            robots on a jittered square grid (default 10000, >= 1)\n"
     "  --steps S             timed steps (default 100, >= 1)\n"
     "  --threads T           worker threads, 0 = all cores (default 1)\n"
@@ -80,6 +85,12 @@ const char* kUsage =
     "  --controller C        paper (default: PaperController, default parameters), target\n"
     "                        (TargetController: ignores everyone, for collision-heavy checks), or a\n"
     "                        comparison method with its defaults: orca, social_force, bug2, potential_field\n"
+    "  --model KEY=VALUE     a robot model for every robot (repeatable; all off by default): the\n"
+    "                        sensing keys ray_noise, ray_noise_relative, ray_dropout, ray_spurious,\n"
+    "                        neighbour_position_noise, neighbour_velocity_noise, neighbour_miss,\n"
+    "                        latency_steps, field_of_view, self_position_noise, self_velocity_noise,\n"
+    "                        odometry_drift, rays_hit_robots (0/1); the actuation keys velocity_noise,\n"
+    "                        max_acceleration, lag; kinematics=unicycle (max_angular_speed, wheel_base)\n"
     "  --json                print one JSON object instead of text\n";
 
 [[noreturn]] void usageError(const std::string& why) {
@@ -105,6 +116,40 @@ double parseReal(const std::string& flag, const char* text, double lo, double hi
     usageError(flag + ": expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
                text + "'");
   return v;
+}
+
+/// --model KEY=VALUE: sets one robot-model value (the engine checks the ranges when robots are added).
+void setModel(Options& o, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) usageError("--model: expected KEY=VALUE, got '" + text + "'");
+  const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
+  const std::string flag = "--model " + key;
+  auto real = [&] { return parseReal(flag, value.c_str(), 0.0, 1e6); };
+  SensingDef& s = o.sensing;
+  ActuationDef& a = o.actuation;
+  if (key == "ray_noise") s.ray_noise = real();
+  else if (key == "ray_noise_relative") s.ray_noise_relative = real();
+  else if (key == "ray_dropout") s.ray_dropout = real();
+  else if (key == "ray_spurious") s.ray_spurious = real();
+  else if (key == "neighbour_position_noise") s.neighbour_position_noise = real();
+  else if (key == "neighbour_velocity_noise") s.neighbour_velocity_noise = real();
+  else if (key == "neighbour_miss") s.neighbour_miss = real();
+  else if (key == "latency_steps") s.latency_steps = static_cast<int>(parseInt(flag, value.c_str(), 0, 10000));
+  else if (key == "field_of_view") s.field_of_view = real();
+  else if (key == "self_position_noise") s.self_position_noise = real();
+  else if (key == "self_velocity_noise") s.self_velocity_noise = real();
+  else if (key == "odometry_drift") s.odometry_drift = real();
+  else if (key == "rays_hit_robots") s.rays_hit_robots = parseInt(flag, value.c_str(), 0, 1) == 1;
+  else if (key == "velocity_noise") a.velocity_noise = real();
+  else if (key == "max_acceleration") a.max_acceleration = real();
+  else if (key == "lag") a.lag = real();
+  else if (key == "kinematics") {
+    if (value != "unicycle" && value != "holonomic") usageError(flag + ": expected unicycle or holonomic, got '" + value + "'");
+    o.kinematics.kind = value == "unicycle" ? Kinematics::Unicycle : Kinematics::Holonomic;
+  } else if (key == "max_angular_speed") o.kinematics.max_angular_speed = real();
+  else if (key == "wheel_base") o.kinematics.wheel_base = real();
+  else usageError("--model: unknown key '" + key + "' (--help lists them)");
+  o.models.push_back(text);
 }
 
 Options parse(int argc, char** argv) {
@@ -139,6 +184,7 @@ Options parse(int argc, char** argv) {
         usageError("--controller: expected paper, target, orca, social_force, bug2 or potential_field, got '" + c + "'");
       o.controller = c;
     }
+    else if (flag == "--model") setModel(o, value());
     else if (flag == "--json") o.json = true;
     else usageError("unknown flag '" + flag + "'");
   }
@@ -251,6 +297,7 @@ int main(int argc, char** argv) {
     def.robot_bodies = o.bodies;
     def.introspection = o.introspection;
     def.record_float32 = o.float32;
+    def.seed = o.seed;  // the robot models' draws
     World world(def);
     for (const auto& box : scene.boxes) world.addObstacle(box);
     for (const Vec2& q : scene.starts) {
@@ -262,6 +309,9 @@ int main(int argc, char** argv) {
       r.rays = o.rays;
       r.target = scene.target;
       r.goal_radius = 2.0;
+      r.sensing = o.sensing;
+      r.actuation = o.actuation;
+      r.kinematics = o.kinematics;
       world.addRobot(r);
     }
     world.checkStart();
@@ -358,6 +408,9 @@ int main(int argc, char** argv) {
           hits / samples, out.robot_robot_collisions, out.robot_obstacle_collisions,
           static_cast<unsigned long long>(recording_estimate),
           static_cast<unsigned long long>(world.recordedBytes()));
+      std::printf(", \"models\": [");
+      for (std::size_t k = 0; k < o.models.size(); ++k) std::printf("%s\"%s\"", k ? ", " : "", o.models[k].c_str());
+      std::printf("]");
       if (o.hash)
         std::printf(", \"state_hash\": \"%016llx\", \"trajectory_hash\": \"%016llx\"",
                     static_cast<unsigned long long>(state_hash), static_cast<unsigned long long>(traj_hash));
@@ -365,6 +418,7 @@ int main(int argc, char** argv) {
     } else {
       std::printf("swarm_bench: controller %s, %ld robots, %d obstacles, %d rays, %d thread(s), robot bodies %s\n",
                   o.controller.c_str(), o.robots, world.obstacleCount(), o.rays, world.threadCount(), o.bodies ? "on" : "off");
+      for (const auto& m : o.models) std::printf("  model                 %s\n", m.c_str());
       std::printf("  %ld timed steps after %ld warm-up steps (%.3f s): %.3f s\n", o.steps, o.warmup, setup, wall);
       std::printf("  robot-steps/s         %.4g  (%.1f ns per robot-step)\n", rate, 1e9 / rate);
       std::printf("  ms per step           %.4g\n", ms);
