@@ -12,6 +12,9 @@ namespace {
 /// so splitting them over several worlds changes no body; small worlds keep each broad-phase tree
 /// small (cheap proxy moves) and step in parallel.
 constexpr int kMirrorShard = 128;  // 64: 2 % faster at 1e4 robots, 40 MB more at 1e5; 256: 2 % slower
+/// Small crowds are split into at least 8 shards (of at least 16 bodies): their commit is mostly
+/// the mirror, and one shard of 100 bodies would leave a second thread nothing to do.
+constexpr int kMinShards = 8, kMinShard = 16;
 
 /// The closest hit of a ray among the bodies, skipping the robot that casts it.
 struct ClosestBody : b2RayCastCallback {
@@ -32,8 +35,9 @@ RobotBodies::~RobotBodies() = default;
 
 void RobotBodies::create(const double* pos, const double* vel, const double* radius, int n) {
   bodies_.resize(n);
+  shard_ = std::clamp(n / kMinShards, kMinShard, kMirrorShard);
   for (int i = 0; i < n; ++i) {
-    if (i % kMirrorShard == 0) worlds_.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
+    if (i % shard_ == 0) worlds_.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
     b2BodyDef bd;
     bd.type = b2_kinematicBody;
     bd.position.Set(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1]));
@@ -51,7 +55,7 @@ void RobotBodies::create(const double* pos, const double* vel, const double* rad
 
 void RobotBodies::sync(int w, const double* pos, const double* vel) {
   const int n = static_cast<int>(bodies_.size());
-  const int lo = w * kMirrorShard, hi = std::min(n, lo + kMirrorShard);
+  const int lo = w * shard_, hi = std::min(n, lo + shard_);
   // Each body is put where its robot is (float32 of the exact state: no drift) with the
   // robot's velocity; a zero-length Step then brings the broad phase up to date. Cheaper
   // than letting Box2D integrate: no island per body, no profiling timers per island.

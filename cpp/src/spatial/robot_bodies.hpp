@@ -38,6 +38,7 @@ class RobotBodies {
   std::vector<b2Body*> bodies_;
   std::vector<float> body_radius_;
   std::vector<std::array<float, 4>> bounds_;  // per shard: min x, min y, max x, max y of its bodies
+  int shard_ = 1;                              // bodies per shard (the last one may hold fewer)
 };
 
 }  // namespace swarmnav
