@@ -7,9 +7,30 @@
 
 namespace swarmnav {
 
+void SensedMap::grow() {
+  std::vector<std::uint64_t> keys = std::move(keys_);
+  std::vector<std::uint8_t> levels = std::move(levels_);
+  const std::size_t size = keys.empty() ? 32 : 2 * keys.size();
+  keys_.assign(size, 0);
+  levels_.assign(size, 0);
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    if (levels[i] != 0) {
+      const std::size_t j = slotOf(keys[i]);
+      keys_[j] = keys[i];
+      levels_[j] = levels[i];
+    }
+}
+
 void SensedMap::raise(int x, int y, std::uint8_t to) {
-  std::uint8_t& l = level_[key(x, y)];
-  l = std::max(l, to);
+  const std::uint64_t k = key(x, y);
+  if (keys_.empty()) grow();
+  std::size_t i = slotOf(k);
+  if (levels_[i] == 0) {  // a new cell
+    if (4 * (static_cast<std::size_t>(cells_) + 1) > 3 * keys_.size()) grow(), i = slotOf(k);
+    keys_[i] = k;
+    ++cells_;
+  }
+  levels_[i] = std::max(levels_[i], to);  // to >= kNear: the slot is taken
   if (hi_x_ < lo_x_) {
     lo_x_ = hi_x_ = x;
     lo_y_ = hi_y_ = y;
@@ -75,9 +96,10 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   g.assign(cells, INFINITY);
   parent.assign(cells, -1);
   // Rasterise the known cells into the box (order-independent: each cell gets its own level).
-  for (const auto& kv : level_) {
-    const int x = keyX(kv.first), y = keyY(kv.first);
-    if (x >= lx && x <= hx && y >= ly && y <= hy) grid[(y - ly) * w + (x - lx)] = kv.second;
+  for (std::size_t s = 0; s < keys_.size(); ++s) {
+    if (levels_[s] == 0) continue;
+    const int x = keyX(keys_[s]), y = keyY(keys_[s]);
+    if (x >= lx && x <= hx && y >= ly && y <= hy) grid[(y - ly) * w + (x - lx)] = levels_[s];
   }
   const auto centre = [&](int i) { return Vec2((lx + i % w + 0.5) * cell_, (ly + i / w + 0.5) * cell_); };
   const double reach = std::max(goal_radius * 0.6, 0.5 * cell_);

@@ -4,7 +4,6 @@
 /// and the shortest way to its goal over that map with every unseen cell assumed free.
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "swarmnav/vec2.hpp"
@@ -20,7 +19,7 @@ class SensedMap {
 
   explicit SensedMap(double cell = 0.5) : cell_(cell) {}
   double cell() const { return cell_; }
-  bool empty() const { return level_.empty(); }
+  bool empty() const { return cells_ == 0; }
   /// Number of wall cells; grows whenever a ray hits a cell never hit before.
   int wallCells() const { return walls_; }
 
@@ -44,14 +43,31 @@ class SensedMap {
   }
   static int keyX(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32)); }
   static int keyY(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffu)); }
-  std::uint8_t levelAt(int x, int y) const {
-    auto it = level_.find(key(x, y));
-    return it == level_.end() ? 0 : it->second;
+  /// Slot of the table where key k is, or the empty slot where it would go (table not empty).
+  std::size_t slotOf(std::uint64_t k) const {
+    const std::size_t mask = keys_.size() - 1;
+    std::size_t i = static_cast<std::size_t>(mix(k)) & mask;
+    while (levels_[i] != 0 && keys_[i] != k) i = (i + 1) & mask;
+    return i;
   }
+  static std::uint64_t mix(std::uint64_t k) {  // murmur3's finaliser: neighbouring cells spread out
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdull;
+    k ^= k >> 33;
+    return k;
+  }
+  std::uint8_t levelAt(int x, int y) const { return keys_.empty() ? 0 : levels_[slotOf(key(x, y))]; }
   void raise(int x, int y, std::uint8_t to);
+  void grow();
 
   double cell_;
-  std::unordered_map<std::uint64_t, std::uint8_t> level_;  // only looked up, never iterated in order-dependent ways
+  // The known cells, an open-addressing table with linear probing (a robot's map is small and
+  // there are many robots: 9 bytes a slot, at most 3/4 full, instead of a heap node per cell).
+  // Level 0 marks an empty slot (every known cell has a level of at least kNear). Only looked
+  // up, and iterated where the order does not matter.
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint8_t> levels_;
+  int cells_ = 0;
   int walls_ = 0;
   int lo_x_ = 0, lo_y_ = 0, hi_x_ = -1, hi_y_ = -1;  // bounds of the known cells
 };
