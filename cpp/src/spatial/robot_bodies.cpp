@@ -15,6 +15,10 @@ constexpr int kMirrorShard = 128;  // 64: 2 % faster at 1e4 robots, 40 MB more a
 /// Small crowds are split into at least 8 shards (of at least 16 bodies): their commit is mostly
 /// the mirror, and one shard of 100 bodies would leave a second thread nothing to do.
 constexpr int kMinShards = 8, kMinShard = 16;
+/// Very large crowds in shards of 512: each Box2D world carves its bodies, fixtures, shapes and
+/// proxies from 16 KB chunks of its own, so small worlds waste memory (at 10^6 robots: 0.25 GB
+/// less than shards of 128); their deeper trees cost a little time.
+constexpr int kLargeCrowd = 200000, kLargeShard = 512;
 
 /// The closest hit of a ray among the bodies, skipping the robot that casts it.
 struct ClosestBody : b2RayCastCallback {
@@ -35,7 +39,7 @@ RobotBodies::~RobotBodies() = default;
 
 void RobotBodies::create(const double* pos, const double* vel, const double* radius, int n) {
   bodies_.resize(n);
-  shard_ = std::clamp(n / kMinShards, kMinShard, kMirrorShard);
+  shard_ = n > kLargeCrowd ? kLargeShard : std::clamp(n / kMinShards, kMinShard, kMirrorShard);
   for (int i = 0; i < n; ++i) {
     if (i % shard_ == 0) worlds_.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
     b2BodyDef bd;
