@@ -86,10 +86,10 @@ void World::Impl::monitorRobot(int i, Scratch& s) {
   if (arrival[i] < 0 && (qi - r.target).norm() <= r.goal_radius) arrival[i] = step;
 }
 
-void World::Impl::monitorBlock(std::int64_t block, Scratch& s) {
-  BlockSummary& blk = blocks[block];
+void World::Impl::monitorBlock(std::int64_t block_index, Scratch& s) {
+  BlockSummary& blk = blocks[block_index];
   blk = BlockSummary{};
-  const int lo = static_cast<int>(block * kBlock), hi = std::min(n(), lo + static_cast<int>(kBlock));
+  const int lo = static_cast<int>(block_index * block), hi = std::min(n(), lo + static_cast<int>(block));
   for (int i = lo; i < hi; ++i) {
     monitorRobot(i, s);
     blk.rr = std::min(blk.rr, clear_rr[i]);
@@ -121,7 +121,7 @@ void World::Impl::reduceMonitor() {
   for (std::size_t b = 0; b < blocks.size(); ++b) {
     const BlockSummary& blk = blocks[b];
     if (blk.events) {
-      const int lo = static_cast<int>(b * kBlock), hi = std::min(n(), lo + static_cast<int>(kBlock));
+      const int lo = static_cast<int>(b * block), hi = std::min(n(), lo + static_cast<int>(block));
       for (int i = lo; i < hi; ++i)
         for (const auto& ev : new_collisions[i]) {
           collisions.push_back(ev);

@@ -118,7 +118,11 @@ void World::Impl::start() {
   clear_ro.assign(N, 1e300);
   arrival.assign(N, -1);
   pos_back.assign(pos.size(), 0.0);
-  blocks.assign(static_cast<std::size_t>((N + kBlock - 1) / kBlock), BlockSummary{});
+  // Small crowds in smaller blocks (at least 16 of 8 robots or more), so that two threads share
+  // the step's loop evenly; results do not depend on the blocks (the monitor's minima are exact
+  // and its log is gathered in robot order).
+  block = std::clamp<std::int64_t>(N / 16, 8, kBlock);
+  blocks.assign(static_cast<std::size_t>((N + block - 1) / block), BlockSummary{});
   for (const auto& r : robots) max_radius = std::max(max_radius, r.radius);
   vel_back.assign(vel.size(), 0.0);
   ray_table_of.resize(N);
@@ -205,7 +209,7 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
           std::int64_t ns[4] = {0, 0, 0, 0};
           int bad = INT_MAX;
           for (std::int64_t blk = b; blk < e; ++blk) {
-            const std::int64_t lo = blk * kBlock, hi = std::min<std::int64_t>(n(), lo + kBlock);
+            const std::int64_t lo = blk * block, hi = std::min<std::int64_t>(n(), lo + block);
             const auto t0 = Clock::now();
             if (monitor_first) monitorBlock(blk, s);
             const auto t1 = Clock::now();

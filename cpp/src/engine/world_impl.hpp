@@ -133,6 +133,7 @@ struct World::Impl {
     bool monitored = false;
   };
   std::vector<BlockSummary> blocks;
+  std::int64_t block = kBlock;  // robots per block: smaller for small crowds (start())
   bool monitor_pending = false;
   double monitor_bound_rr = 1e300, monitor_bound_ro = 1e300;  // the run's minima before this monitor
   double max_radius = 0.0;
@@ -170,7 +171,7 @@ struct World::Impl {
   void decideBatch();  // the batch controller's call, then its forces as the decisions
   void integrateRobot(int i);
   void monitorRobot(int i, Scratch& s);
-  void monitorBlock(std::int64_t block, Scratch& s);
+  void monitorBlock(std::int64_t block_index, Scratch& s);
   /// The step's parallel loop, block by block: monitor the state (when a monitor is pending),
   /// then sense, decide and integrate. Throws only after the monitor is complete.
   /// tail: seconds of the serial monitor reduction and recording at its end.
