@@ -19,7 +19,10 @@ from typing import Optional
 import numpy as np
 
 RUN_FILES = ("metrics.json", "scenario.json", "trajectory.npz")
-MAX_JSON_BYTES = 64 * 1024 * 1024  # metrics.json / scenario.json: far more than any run writes
+MAX_JSON_BYTES = 64 * 1024 * 1024
+#: No recorded number is larger (the world holds ±1e6 m, the engine counts 2**31 steps); larger
+#: ones would overflow the pictures' fixed-point arithmetic (centimetres as 64-bit integers).
+MAX_MAGNITUDE = 1e12  # metrics.json / scenario.json: far more than any run writes
 
 
 class RunFolderError(ValueError):
@@ -205,6 +208,9 @@ def _array(z: dict, path: Path, key: str, shape: tuple, kind: str, finite: bool 
         raise RunFolderError(path, key, f"has dtype {a.dtype}, expected {'numbers' if kind == 'f' else 'integers'}")
     if finite and a.dtype.kind == "f" and not np.isfinite(a).all():
         raise RunFolderError(path, key, "holds NaN or infinite values")
+    if a.dtype.kind in "fiu" and a.size and float(np.abs(a.astype(np.float64)).max()) > MAX_MAGNITUDE:
+        raise RunFolderError(path, key, f"holds {float(np.abs(a.astype(np.float64)).max()):g}, beyond the "
+                                        f"{MAX_MAGNITUDE:g} no run records (positions, speeds, times, steps)")
     return a
 
 

@@ -17,7 +17,10 @@ from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, UsageError
 
 
 def _say(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
+    # Messages quote the spec and the journal (engine names, keys): never let them drive the terminal.
+    from ..scenario.errors import printable
+
+    print(printable(message, keep="\n"), file=sys.stderr, flush=True)
 
 
 def _workers(text: str) -> int:

@@ -71,6 +71,9 @@ def plain_value(value: Any, source: str, where: tuple) -> Any:
         return _plain_text(value, source, where)
     if isinstance(value, float) and not math.isfinite(value):  # no scenario value may be one, and JSON has none
         raise SweepError(source, where, f"must be a finite number (got {show(value)})")
+    if isinstance(value, int) and not isinstance(value, bool) and not -(2**63) <= value <= MAX_SEED:
+        # the tables hold 64-bit integers (and no scenario key takes a larger one)
+        raise SweepError(source, where, f"must fit in 64 bits (got {show(value)})")
     if value is None or isinstance(value, (bool, int, float)):
         return value
     if isinstance(value, list):

@@ -230,3 +230,20 @@ def test_an_archive_that_unpacks_beyond_memory_is_refused_before_unpacking(tmp_p
     assert text.startswith(f"{folder / 'trajectory.npz'}: its arrays unpack to ") and "10,000,000 bytes" in text
     unpacked = int(text.split("unpack to ")[1].split(" bytes")[0].replace(",", ""))
     assert unpacked >= 40_000_000 + sum(a.nbytes for a in NPZ["trajectory.npz"].values())
+
+
+@pytest.mark.parametrize("file,key,value", [
+    ("trajectory.npz", "positions", 1e308), ("trajectory.npz", "velocities", -1e13), ("trajectory.npz", "times", 1e300),
+    ("trajectory.npz", "arrival_step", np.iinfo(np.int64).max), ("introspection.npz", "force", 1e30),  # float32
+])
+def test_numbers_no_run_records_are_refused_naming_the_array(tmp_path, file, key, value):
+    """Found by the long fuzz run: a position of 1e308 m passed the checks (it is finite) and the
+    replay then overflowed turning it into centimetres."""
+    folder = tmp_path / "run"
+    shutil.copytree(TEMPLATE, folder)
+    arrays = {k: v.copy() for k, v in NPZ[file].items()}
+    arrays[key].reshape(-1)[-1] = value
+    _save_npz(folder / file, arrays)
+    with pytest.raises(RunFolderError) as info:
+        swarmnav.load_run(folder)
+    assert str(info.value).startswith(f"{folder / file}: {key}: holds ") and "beyond the 1e+12" in str(info.value)

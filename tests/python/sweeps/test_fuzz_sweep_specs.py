@@ -205,7 +205,10 @@ def check_resume(damage: dict) -> str:
         err = io.StringIO()
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
             code = cli.main(["sweep", str(RESUME_SPEC), "--out", str(out), "--workers", "0", "--quiet", "--resume"])
-        lines = [line for line in err.getvalue().strip().splitlines() if not line.startswith("resuming: ")]
+        # a damaged engine field is a different build: the sweep warns (one line), rightly
+        lines = [line for line in err.getvalue().strip().splitlines()
+                 if not line.startswith(("resuming: ", "swarmnav: warning: "))]
+        assert all(ch == "\n" or ch.isprintable() for ch in err.getvalue()), err.getvalue()
         if code == 0:
             assert lines == [], err.getvalue()
             import pandas as pd
@@ -259,3 +262,34 @@ def test_a_non_finite_value_in_a_spec_is_one_line_before_anything_is_written(tmp
     assert code == 2 and err.getvalue() == (f"swarmnav: error: {spec}: {where}.controller.d_formation: must be a "
                                             f"finite number (got {value})\n"), err.getvalue()
     assert not out.exists()
+
+
+@pytest.mark.parametrize("value", [2**63, -(2**63) - 1, 10**300])
+def test_an_integer_beyond_64_bits_in_a_spec_is_one_line(tmp_path, value):
+    """Found by the long fuzz run: grid: {world.record_every: [10**300]} passed the spec check and
+    then overflowed the tables (OverflowError traceback)."""
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"scenarios: [{ROOT / 'tiny-a.yaml'}]\nseeds: 1\ngrid: {{world.record_every: [1, {value}]}}\n")
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = cli.main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--workers", "0", "--quiet"])
+    assert code == 2, err.getvalue()
+    assert err.getvalue().startswith(f"swarmnav: error: {spec}: grid.world.record_every: must fit in 64 bits (got ")
+    assert len(err.getvalue().splitlines()) == 1 and not (tmp_path / "out").exists()
+    assert cli.main(["validate", str(ROOT / "tiny-a.yaml"), "--set", f"world.record_every={2**63 - 1}"]) == 2  # and
+    # the scenario's own limit refuses the largest 64-bit one in its turn (record_every <= 2**31 - 1)
+
+
+def test_journal_text_holding_an_escape_is_printed_escaped_on_resume(tmp_path):
+    """Found by the long fuzz run: a journal row's engine field is quoted in the sweep's warning
+    about mixed builds; an ESC sequence there reached the terminal."""
+    out = tmp_path / "out"
+    shutil.copytree(RESUME_TEMPLATE, out)
+    rows = [json.loads(line) for line in RESUME_ROWS]
+    rows[0]["engine"] = "\x1b[2Jevil"
+    (out / "rows.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = cli.main(["sweep", str(RESUME_SPEC), "--out", str(out), "--workers", "0", "--quiet", "--resume"])
+    assert code == 0, err.getvalue()
+    assert "\x1b" not in err.getvalue() and "\\x1b[2Jevil" in err.getvalue(), err.getvalue()
