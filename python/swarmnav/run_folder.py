@@ -13,6 +13,7 @@ import json
 import math
 import os
 import zipfile
+import zlib
 from pathlib import Path
 from typing import Optional
 
@@ -159,12 +160,14 @@ def read_npz(path: Path) -> dict:
                 return {k: z[k] for k in z.files}
     except RunFolderError:  # a ValueError of its own, already one line
         raise
-    except (zipfile.BadZipFile, EOFError, ValueError, KeyError, TypeError, zipfile.LargeZipFile) as exc:
+    except (zipfile.BadZipFile, EOFError, ValueError, KeyError, TypeError, zipfile.LargeZipFile, zlib.error) as exc:
         raise RunFolderError(path, None, f"damaged (truncated or not an .npz archive: {_one_line(exc)})") from None
     except OSError as exc:
         raise RunFolderError(path, None, f"cannot read: {exc.strerror or _one_line(exc)}") from None
     except MemoryError:
         raise RunFolderError(path, None, "an array is too large for memory") from None
+    except Exception as exc:  # zipfile and numpy raise more kinds for damaged bytes (NotImplementedError, ...)
+        raise RunFolderError(path, None, f"damaged ({type(exc).__name__}: {_one_line(exc)})") from None
 
 
 def memory_bytes() -> int:

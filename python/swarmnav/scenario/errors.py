@@ -14,20 +14,21 @@ BIDI_CONTROLS = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u206
 
 def control_character(text: str, allowed: str = "") -> Optional[str]:
     """The first character of ``text`` a terminal would act on (C0/C1 controls such as ESC, and
-    the bidirectional overrides) other than those in ``allowed``; None when there is none."""
+    the bidirectional overrides) or could not print at all (a lone surrogate: not UTF-8), other
+    than those in ``allowed``; None when there is none."""
     for ch in text:
-        if (unicodedata.category(ch) == "Cc" or ch in BIDI_CONTROLS) and ch not in allowed:
+        if (unicodedata.category(ch) in ("Cc", "Cs") or ch in BIDI_CONTROLS) and ch not in allowed:
             return ch
     return None
 
 
 def printable(text: str, keep: str = "") -> str:
-    """``text`` with every control character but those in ``keep`` written as an escape
-    (``\\x1b``), so that printing it cannot move the cursor, recolour or clear a terminal."""
-    if control_character(text, keep) is None:
+    """``text`` with every character that is not printable (controls, surrogates, line and
+    paragraph separators, zero-width and bidirectional marks) but those in ``keep`` written as an
+    escape (``\\x1b``), so that printing it can neither drive nor crash a terminal."""
+    if text.isprintable() or all(ch.isprintable() or ch in keep for ch in text):
         return text
-    return "".join(ch.encode("unicode_escape").decode("ascii")
-                   if (unicodedata.category(ch) == "Cc" or ch in BIDI_CONTROLS) and ch not in keep else ch
+    return "".join(ch if ch.isprintable() or ch in keep else ch.encode("unicode_escape").decode("ascii")
                    for ch in text)
 
 

@@ -247,3 +247,35 @@ def test_numbers_no_run_records_are_refused_naming_the_array(tmp_path, file, key
     with pytest.raises(RunFolderError) as info:
         swarmnav.load_run(folder)
     assert str(info.value).startswith(f"{folder / file}: {key}: holds ") and "beyond the 1e+12" in str(info.value)
+
+
+def test_a_corrupt_deflate_stream_is_one_line():
+    """Found by the long fuzz run: bytes overwritten inside a compressed array made zlib raise its
+    own error (not a zipfile one), which escaped as a traceback. Every offset is tried."""
+    data = FILES["introspection.npz"]
+    outcomes = set()
+    for offset in range(40, len(data) - 200, 37):
+        folder = Path(tempfile.mkdtemp(dir=ROOT, prefix="deflate-"))
+        try:
+            for name, content in FILES.items():
+                (folder / name).write_bytes(content)
+            (folder / "introspection.npz").write_bytes(data[:offset] + b"\xff\x00\xfe\x01" * 4 + data[offset + 16:])
+            try:
+                swarmnav.load_run(folder)
+                outcomes.add("loaded")
+            except RunFolderError as exc:
+                assert "\n" not in str(exc) and str(exc).startswith(str(folder / "introspection.npz")), str(exc)
+                outcomes.add("refused")
+        finally:
+            shutil.rmtree(folder)
+    assert "refused" in outcomes
+
+
+def test_a_lone_surrogate_in_scenario_json_is_refused():
+    """Found by the long fuzz run (in a journal): a lone surrogate cannot be printed in UTF-8."""
+    doc = json.loads(FILES["scenario.json"])
+    doc["name"] = "x\ud800"
+    with pytest.raises(ScenarioError) as info:
+        swarmnav.parse_scenario(doc)
+    assert info.value.path == ("name",) and "\\ud800" in str(info.value)
+    str(info.value).encode("utf-8")  # printable on any terminal

@@ -159,3 +159,10 @@ variants:
     spec = load_spec(tmp_path / "s.yaml")
     assert spec.variants == {"slow": {"robot.max_speed": 1.0, "controller.d_formation": 2.0},
                              "slower": {"robot.max_speed": 0.5, "controller.d_formation": 2.0}}
+
+
+@pytest.mark.parametrize("raw,shown", [("lone\ud800", "lone\\ud800"), ("line\u2028sep", "line\\u2028sep"),
+                                       ("zero\u200bwidth", "zero\\u200bwidth"), ("tab\there", "tab\\there")])
+def test_printable_escapes_what_a_terminal_cannot_print(raw, shown):
+    assert printable(raw, keep="\n") == shown
+    printable(raw).encode("utf-8")  # a lone surrogate would raise UnicodeEncodeError on print
