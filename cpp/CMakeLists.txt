@@ -2,10 +2,11 @@
 #
 #   swarmnav_control  cpp/src/control, headers cpp/include/swarmnav/{vec2.hpp,control/}.
 #                     Eigen and nothing else: a controller sees its perception record and its
-#                     memory. The world, the spatial indices, the thread pool and Box2D are not on
-#                     its include path (Box2D's system header is fenced off, see below).
+#                     memory. The world, the spatial indices and the thread pool are not on its
+#                     include path, and Box2D is fenced off (below).
 #   swarmnav_spatial  cpp/src/spatial: neighbour grid, obstacle index and the Box2D adapter.
-#                     Box2D is PRIVATE here and linked nowhere else.
+#                     Box2D is PRIVATE here, linked and visible nowhere else (no b2 type in its
+#                     headers; the engine and the bindings are fenced off too).
 #   swarmnav_engine   cpp/src/engine: the world and its step, sensing, monitor, recorder, shapes,
 #                     thread pool. Its public header is engine/world.hpp (include root cpp/src).
 # swarmnav_core is what the extension, swarm_bench and the tests link: all three.
@@ -36,9 +37,10 @@ add_library(swarmnav_control STATIC
 target_include_directories(swarmnav_control PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(swarmnav_control PUBLIC Eigen3::Eigen)
 
-# Box2D's headers sit in a system include directory that every compile sees. For the control
-# target, a fence directory searched first shadows each of them with a header that stops the build.
-set(SWARMNAV_CONTROL_FENCE ${CMAKE_CURRENT_BINARY_DIR}/control_fence)
+# Box2D's headers sit in a system include directory that every compile sees. A fence directory,
+# searched first by the targets outside the spatial room, shadows each of them with a header that
+# stops the build.
+set(SWARMNAV_BOX2D_FENCE ${CMAKE_CURRENT_BINARY_DIR}/box2d_fence CACHE INTERNAL "")
 get_target_property(_box2d_includes box2d::box2d INTERFACE_INCLUDE_DIRECTORIES)
 if(NOT _box2d_includes)
   set(_box2d_includes /usr/include /usr/local/include)
@@ -46,11 +48,11 @@ endif()
 foreach(_dir IN LISTS _box2d_includes)
   file(GLOB _box2d_headers RELATIVE ${_dir} ${_dir}/box2d/*.h)
   foreach(_h IN LISTS _box2d_headers)
-    file(WRITE ${SWARMNAV_CONTROL_FENCE}/${_h}
-      "#error \"control room: <${_h}> is not visible here; a controller sees only its perception record and memory (docs/architecture.md)\"\n")
+    file(WRITE ${SWARMNAV_BOX2D_FENCE}/${_h}
+      "#error \"<${_h}>: Box2D is private to cpp/src/spatial; a controller sees only its perception record and memory (docs/architecture.md)\"\n")
   endforeach()
 endforeach()
-target_include_directories(swarmnav_control BEFORE PRIVATE ${SWARMNAV_CONTROL_FENCE})
+target_include_directories(swarmnav_control BEFORE PRIVATE ${SWARMNAV_BOX2D_FENCE})
 
 add_library(swarmnav_spatial STATIC
   src/spatial/neighbour_grid.cpp
@@ -74,6 +76,7 @@ add_library(swarmnav_engine STATIC
 )
 target_include_directories(swarmnav_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_link_libraries(swarmnav_engine PUBLIC swarmnav_spatial swarmnav_control Threads::Threads)
+target_include_directories(swarmnav_engine BEFORE PRIVATE ${SWARMNAV_BOX2D_FENCE})
 
 add_library(swarmnav_core INTERFACE)
 target_link_libraries(swarmnav_core INTERFACE swarmnav_engine)

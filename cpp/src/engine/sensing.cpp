@@ -86,16 +86,14 @@ void World::Impl::castRays(int i, Scratch& s, const ObstacleWorld::Around& near)
   const auto& dirs = *ray_table_of[i];
   if (!r.sensing.rays_hit_robots) {
     if (near.empty()) return;  // nothing within range: every ray would miss
-    obstacle_world.castRing(near, dirs.data(), r.rays, [&](int k, double f) {
-      rd.push_back({dirs[k] * (f * vision), f * vision, k});
-    });
+    obstacle_world.castRing(near, dirs.data(), r.rays, rd);  // {dirs[k]·(f·vision), f·vision, k} per hit
     return;
   }
   // A lidar that sees robots: the closest of the obstacle hit and the hit among the robots'
   // Box2D bodies (float32, as Box2D casts), ray by ray.
   auto& f_obstacle = s.ray_fraction;
   f_obstacle.assign(r.rays, 2.0);
-  if (!near.empty()) obstacle_world.castRing(near, dirs.data(), r.rays, [&](int k, double f) { f_obstacle[k] = f; });
+  if (!near.empty()) obstacle_world.castRing(near, dirs.data(), r.rays, f_obstacle.data());
   auto& f_robot = s.robot_fraction;
   f_robot.resize(r.rays);
   bodies.castRing(q(i), dirs.data(), r.rays, vision, i, f_robot.data());

@@ -1,5 +1,7 @@
 #include "spatial/obstacle_world.hpp"
 
+#include <box2d/box2d.h>
+
 #include <algorithm>
 #include <cfloat>
 
@@ -26,6 +28,8 @@ ObstacleWorld::ObstacleWorld() : world_(std::make_unique<b2World>(b2Vec2(0.0f, 0
   def.type = b2_staticBody;
   body_ = world_->CreateBody(&def);
 }
+
+ObstacleWorld::~ObstacleWorld() = default;
 
 void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
   b2FixtureDef fd;
@@ -76,7 +80,11 @@ void ObstacleWorld::buildIndex(double cell) const {
   all.lowerBound.Set(-FLT_MAX, -FLT_MAX);
   all.upperBound.Set(FLT_MAX, FLT_MAX);
   bp.Query(&reader, all);
-  for (const auto& [k, fat] : leaves) pieces_[k].fat = fat;
+  for (const auto& [k, fat] : leaves) {
+    Piece& p = pieces_[k];
+    p.lo_x = fat.lowerBound.x, p.lo_y = fat.lowerBound.y;
+    p.hi_x = fat.upperBound.x, p.hi_y = fat.upperBound.y;
+  }
   std::uint64_t count = 0;
   for (int k = 0; k < n; ++k) {
     Piece& p = pieces_[k];
@@ -96,8 +104,6 @@ void ObstacleWorld::buildIndex(double cell) const {
       p.cy = 0.5 * (y0 + y1);
       for (const Vec2& v : s.points) p.radius = std::max(p.radius, std::hypot(v.x() - p.cx, v.y() - p.cy));
     }
-    p.lo_x = p.fat.lowerBound.x, p.lo_y = p.fat.lowerBound.y;
-    p.hi_x = p.fat.upperBound.x, p.hi_y = p.fat.upperBound.y;
     count += static_cast<std::uint64_t>(cellOf(p.hi_x) - cellOf(p.lo_x) + 3) *
              static_cast<std::uint64_t>(cellOf(p.hi_y) - cellOf(p.lo_y) + 3);
   }
@@ -180,12 +186,13 @@ void ObstacleWorld::gather(const Vec2& c, double r, std::vector<int>& out) const
   out.clear();
   if (fixtures_.empty()) return;
   ensureIndex();
-  // The query box exactly as b2World::QueryAABB would receive it, and Box2D's own overlap test.
-  b2AABB box;
-  box.lowerBound = toB2(Vec2(c.x() - r, c.y() - r));
-  box.upperBound = toB2(Vec2(c.x() + r, c.y() + r));
+  // The query box exactly as b2World::QueryAABB would receive it (float32), and Box2D's overlap
+  // test (b2TestOverlap: no gap on either axis; on float32 values widened to double, exact).
+  const b2Vec2 lo = toB2(Vec2(c.x() - r, c.y() - r)), hi = toB2(Vec2(c.x() + r, c.y() + r));
+  const double lx = lo.x, ly = lo.y, hx = hi.x, hy = hi.y;
   const bool sorted = forEachCandidate(c, r, [&](const Item& it) {
-    if (b2TestOverlap(pieces_[it.piece].fat, box)) out.push_back(it.piece);
+    const Piece& p = pieces_[it.piece];
+    if (!(lx > p.hi_x || ly > p.hi_y || p.lo_x > hx || p.lo_y > hy)) out.push_back(it.piece);
   });
   if (!sorted) std::sort(out.begin(), out.end());
 }
@@ -286,18 +293,93 @@ double ObstacleWorld::rayCast(const std::vector<int>& pieces, const Vec2& from, 
   return best;
 }
 
-bool ObstacleWorld::blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const {
-  b2RayCastInput in;
-  in.p1 = toB2(from);
-  in.p2 = toB2(to);
-  in.maxFraction = 1.0f;
-  if (!pieces.empty()) ensureIndex();
-  for (int k : pieces) {
-    if (!mayHit(k, from, to)) continue;
-    b2RayCastOutput hit;
-    if (fixtures_[k]->RayCast(&hit, in, 0)) return true;
+namespace {
+
+template <class F>
+void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&& hit) {
+  if (a.items.empty()) return;
+  const double length = a.length;
+  const Vec2& from = a.origin;
+  // Per-ray state of the closest-hit search; the pieces come in ascending order (outer loop),
+  // so each ray sees them in the order rayCast would, with the same clipping.
+  constexpr int kStack = 64;
+  double best_stack[kStack];
+  float clip_stack[kStack];
+  std::vector<double> best_heap;
+  std::vector<float> clip_heap;
+  double* best = best_stack;
+  float* clip = clip_stack;
+  if (rays > kStack) {
+    best_heap.resize(rays), clip_heap.resize(rays);
+    best = best_heap.data(), clip = clip_heap.data();
   }
-  return false;
+  std::fill(best, best + rays, 2.0);
+  std::fill(clip, clip + rays, 1.0f);
+  b2RayCastInput in;
+  in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
+  const double step = 2 * M_PI / rays;
+  std::uint64_t hits = 0;  // rays (below 64) that hit something
+  auto tryRay = [&](const ObstacleWorld::Around::Item& n, int r) {
+    const double dx = dirs[r].x(), dy = dirs[r].y();
+    const double along = n.vx * dx + n.vy * dy;
+    if (along < -n.reach || along > length + n.reach) return;
+    const double across = n.vx * dy - n.vy * dx;
+    if (std::abs(across) > n.reach) return;  // Box2D would report no hit: skipping changes nothing
+    if (!n.boxMayMeet(dx * length, dy * length)) return;
+    const Vec2 to = from + dirs[r] * length;  // the ray's end, computed as the caller would
+    in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+    in.maxFraction = clip[r];
+    b2RayCastOutput out;
+    if (n.fixture->RayCast(&out, in, 0) && out.fraction < best[r]) {
+      best[r] = out.fraction;
+      clip[r] = out.fraction;
+      if (r < 64) hits |= std::uint64_t{1} << r;
+    }
+  };
+  for (const ObstacleWorld::Around::Item& n : a.items) {
+    const double d2 = n.vx * n.vx + n.vy * n.vy;
+    const double d = std::sqrt(d2);
+    if (d <= 1.001 * n.reach) {  // the origin is at (or inside) the circle: any ray may hit
+      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      continue;
+    }
+    // The rays within the circle's angular extent: the centre's direction (to 2e-6 rad) give or
+    // take asin(reach/d) ≤ x/√(1−x²), widened by 1e-4 rad and one ray either side; the exact
+    // test then runs on each candidate.
+    const double x = n.reach / d;
+    const double centre = ObstacleWorld::fastAtan2(n.vy, n.vx), half = x / std::sqrt(1 - x * x) + 1e-4;
+    const int k0 = static_cast<int>(std::floor((centre - half) / step)) - 1;
+    const int k1 = static_cast<int>(std::ceil((centre + half) / step)) + 1;
+    if (k1 - k0 + 1 >= rays) {
+      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      continue;
+    }
+    for (int k = k0; k <= k1; ++k) {
+      int r = k < 0 ? k + rays : (k >= rays ? k - rays : k);  // k stays within one turn either side
+      if (r < 0 || r >= rays) r = ((k % rays) + rays) % rays;
+      tryRay(n, r);
+    }
+  }
+  if (rays <= 64) {
+    for (; hits; hits &= hits - 1) {  // the rays that hit, in ray order
+      const int r = __builtin_ctzll(hits);
+      hit(r, best[r]);
+    }
+    return;
+  }
+  for (int r = 0; r < rays; ++r)
+    if (best[r] <= 1.0) hit(r, best[r]);
+}
+
+}  // namespace
+
+void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, std::vector<ObstacleReading>& readings) const {
+  const double length = a.length;
+  castRingWith(a, dirs, rays, [&](int k, double f) { readings.push_back({dirs[k] * (f * length), f * length, k}); });
+}
+
+void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, double* fraction) const {
+  castRingWith(a, dirs, rays, [&](int k, double f) { fraction[k] = f; });
 }
 
 }  // namespace swarmnav

@@ -3,9 +3,8 @@
 // ray casts never pay for robots. Box2D keeps the shapes and does every exact ray cast; in front
 // of it sits a static hashed grid of the pieces, built once, that answers "which pieces are near"
 // without walking Box2D's tree, and a conservative bounding-circle test that skips the ray casts
-// that cannot hit. Read-only after finalize(): safe to query from many threads.
-#include <box2d/box2d.h>
-
+// that cannot hit. Read-only after finalize(): safe to query from many threads. Box2D stays in
+// obstacle_world.cpp: no b2 type is used here beyond forward-declared pointers.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -15,12 +14,20 @@
 #include <vector>
 
 #include "spatial/obstacle_piece.hpp"
+#include "swarmnav/control/perception.hpp"
+
+class b2Body;
+class b2Fixture;
+class b2World;
 
 namespace swarmnav {
 
 class ObstacleWorld {
  public:
   ObstacleWorld();
+  ~ObstacleWorld();
+  ObstacleWorld(const ObstacleWorld&) = delete;
+  ObstacleWorld& operator=(const ObstacleWorld&) = delete;
   /// Adds one convex piece as a fixture of a static body; the piece must be valid.
   void add(const ObstaclePiece& piece, int piece_index);
   bool empty() const { return fixtures_.empty(); }
@@ -43,9 +50,6 @@ class ObstacleWorld {
   /// Pieces whose bounding circle the segment misses are skipped: the result is the one of
   /// casting against every piece (a skipped piece could not report a hit).
   double rayCast(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const;
-
-  /// Whether the segment from→to hits any of the given pieces (same answer as rayCast(...) <= 1).
-  bool blocked(const std::vector<int>& pieces, const Vec2& from, const Vec2& to) const;
 
   /// Indices, ascending, of every piece whose bounding circle comes within `reach` of c: a superset
   /// of the pieces whose surface does.
@@ -76,16 +80,19 @@ class ObstacleWorld {
   /// Fills `out` with gatherDisk(c, length) and the relative data of each piece.
   void around(const Vec2& c, double length, Around& out) const;
 
-  /// blocked(pieces, a.origin, to) for the pieces of `a`; `distance` = ‖to − origin‖ ≤ a.length.
+  /// Whether the segment a.origin→to hits any piece of `a` (the answer of rayCast(...) <= 1 over
+  /// them); `distance` = ‖to − origin‖ ≤ a.length.
   bool blocked(const Around& a, const Vec2& to, double distance) const;
 
   /// The ring of range rays from a.origin, each of length a.length: for every k, the ray
   /// origin→origin + dirs[k]·length is cast exactly as rayCast(pieces, origin, that end) would;
-  /// hit(k, fraction) is called, in ray order, for each ray that hits (fraction ≤ 1).
-  /// dirs must be unit vectors at angles 2πk/rays (the candidate rays of a piece come from its
-  /// angular extent; the exact culling test then runs on each).
-  template <class F>
-  void castRing(const Around& a, const Vec2* dirs, int rays, F&& hit) const;
+  /// each ray that hits (fraction f ≤ 1) appends the reading {dirs[k]·(f·length), f·length, k}
+  /// to `out`, in ray order. dirs must be unit vectors at angles 2πk/rays (the candidate rays of
+  /// a piece come from its angular extent; the exact culling test then runs on each).
+  void castRing(const Around& a, const Vec2* dirs, int rays, std::vector<ObstacleReading>& out) const;
+  /// The same ring, as fractions: fraction[k] = the hit's fraction of a.length for each ray k that
+  /// hits; the other entries are left as they were.
+  void castRing(const Around& a, const Vec2* dirs, int rays, double* fraction) const;
 
   /// atan2 within 2e-6 rad (a minimax polynomial; checked against std::atan2 in the tests).
   static double fastAtan2(double y, double x) {
@@ -105,10 +112,9 @@ class ObstacleWorld {
  private:
   struct Piece {
     b2Fixture* fixture = nullptr;
-    b2AABB fat;               // Box2D's broad-phase box, as the tree stores it
     double cx = 0, cy = 0;    // bounding circle centre
     double radius = 0;        // bounding circle radius (exact geometry, no margin)
-    double lo_x = 0, lo_y = 0, hi_x = 0, hi_y = 0;  // the fat AABB in double
+    double lo_x = 0, lo_y = 0, hi_x = 0, hi_y = 0;  // Box2D's broad-phase (fat) box, float32 widened
   };
 
   void ensureIndex() const;
@@ -156,80 +162,5 @@ class ObstacleWorld {
   mutable std::vector<Item> items_;
 };
 
-template <class F>
-void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, F&& hit) const {
-  if (a.items.empty()) return;
-  const double length = a.length;
-  const Vec2& from = a.origin;
-  // Per-ray state of the closest-hit search; the pieces come in ascending order (outer loop),
-  // so each ray sees them in the order rayCast would, with the same clipping.
-  constexpr int kStack = 64;
-  double best_stack[kStack];
-  float clip_stack[kStack];
-  std::vector<double> best_heap;
-  std::vector<float> clip_heap;
-  double* best = best_stack;
-  float* clip = clip_stack;
-  if (rays > kStack) {
-    best_heap.resize(rays), clip_heap.resize(rays);
-    best = best_heap.data(), clip = clip_heap.data();
-  }
-  std::fill(best, best + rays, 2.0);
-  std::fill(clip, clip + rays, 1.0f);
-  b2RayCastInput in;
-  in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
-  const double step = 2 * M_PI / rays;
-  std::uint64_t hits = 0;  // rays (below 64) that hit something
-  auto tryRay = [&](const Around::Item& n, int r) {
-    const double dx = dirs[r].x(), dy = dirs[r].y();
-    const double along = n.vx * dx + n.vy * dy;
-    if (along < -n.reach || along > length + n.reach) return;
-    const double across = n.vx * dy - n.vy * dx;
-    if (std::abs(across) > n.reach) return;  // Box2D would report no hit: skipping changes nothing
-    if (!n.boxMayMeet(dx * length, dy * length)) return;
-    const Vec2 to = from + dirs[r] * length;  // the ray's end, computed as the caller would
-    in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
-    in.maxFraction = clip[r];
-    b2RayCastOutput out;
-    if (n.fixture->RayCast(&out, in, 0) && out.fraction < best[r]) {
-      best[r] = out.fraction;
-      clip[r] = out.fraction;
-      if (r < 64) hits |= std::uint64_t{1} << r;
-    }
-  };
-  for (const Around::Item& n : a.items) {
-    const double d2 = n.vx * n.vx + n.vy * n.vy;
-    const double d = std::sqrt(d2);
-    if (d <= 1.001 * n.reach) {  // the origin is at (or inside) the circle: any ray may hit
-      for (int r = 0; r < rays; ++r) tryRay(n, r);
-      continue;
-    }
-    // The rays within the circle's angular extent: the centre's direction (to 2e-6 rad) give or
-    // take asin(reach/d) ≤ x/√(1−x²), widened by 1e-4 rad and one ray either side; the exact
-    // test then runs on each candidate.
-    const double x = n.reach / d;
-    const double centre = fastAtan2(n.vy, n.vx), half = x / std::sqrt(1 - x * x) + 1e-4;
-    const int k0 = static_cast<int>(std::floor((centre - half) / step)) - 1;
-    const int k1 = static_cast<int>(std::ceil((centre + half) / step)) + 1;
-    if (k1 - k0 + 1 >= rays) {
-      for (int r = 0; r < rays; ++r) tryRay(n, r);
-      continue;
-    }
-    for (int k = k0; k <= k1; ++k) {
-      int r = k < 0 ? k + rays : (k >= rays ? k - rays : k);  // k stays within one turn either side
-      if (r < 0 || r >= rays) r = ((k % rays) + rays) % rays;
-      tryRay(n, r);
-    }
-  }
-  if (rays <= 64) {
-    for (; hits; hits &= hits - 1) {  // the rays that hit, in ray order
-      const int r = __builtin_ctzll(hits);
-      hit(r, best[r]);
-    }
-    return;
-  }
-  for (int r = 0; r < rays; ++r)
-    if (best[r] <= 1.0) hit(r, best[r]);
-}
 
 }  // namespace swarmnav

@@ -153,8 +153,18 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
       for (int k = 0; k < rays; ++k) dirs[k] = Vec2(std::cos(2 * M_PI * k / rays), std::sin(2 * M_PI * k / rays));
       ObstacleWorld::Around around;
       index.around(c, r, around);
-      std::vector<double> ring(rays, 3.0);
-      index.castRing(around, dirs.data(), rays, [&](int k, double f) { ring[k] = f; });
+      std::vector<ObstacleReading> hits;
+      index.castRing(around, dirs.data(), rays, hits);
+      std::vector<double> ring(rays, 3.0);  // distance of each ray's hit (3: none)
+      for (std::size_t h = 0; h < hits.size(); ++h) {
+        ASSERT_TRUE(h == 0 || hits[h].ray > hits[h - 1].ray) << "readings in ray order";
+        ASSERT_EQ(hits[h].offset, dirs[hits[h].ray] * hits[h].distance);
+        ring[hits[h].ray] = hits[h].distance;
+      }
+      // The same ring as fractions: the same hits, nothing where a ray misses.
+      std::vector<double> fraction(rays, 3.0);
+      index.castRing(around, dirs.data(), rays, fraction.data());
+      for (int k = 0; k < rays; ++k) ASSERT_EQ(fraction[k] * r, ring[k] == 3.0 ? 3.0 * r : ring[k]) << k;
       for (int k = 0; k < rays; ++k) {
         const Vec2 to = c + dirs[k] * r;
         b2RayCastInput in;
@@ -169,7 +179,7 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
             in.maxFraction = hit.fraction;
           }
         }
-        ASSERT_EQ(ring[k], best <= 1.0 ? best : 3.0) << "query " << q << " ray " << k;
+        ASSERT_EQ(ring[k], best <= 1.0 ? best * r : 3.0) << "query " << q << " ray " << k;
         // Line of sight over a shorter segment along the same ray.
         const double length = rng.uniform(0.0, r);
         const Vec2 end = c + dirs[k] * length;
