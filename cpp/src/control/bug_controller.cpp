@@ -1,5 +1,5 @@
 // Bug2 as a controller kind; its memory (m-line, hit point, mode) lives in the robot's own memory.
-#include "param_table.hpp"
+#include "method_controller.hpp"
 #include "swarmnav/control/bug.hpp"
 
 namespace swarmnav {
@@ -31,11 +31,10 @@ std::vector<ParamRow<BugParams>> rows() {
   };
 }
 
-class BugController final : public ControllerWithMemory<BugController, Bug2Memory> {
+class BugController final : public MethodController<BugController, BugParams, Bug2Memory> {
  public:
-  explicit BugController(const BugParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, Bug2Memory& memory) const {
-    memory.time += pc.dt;
+  using MethodController::MethodController;
+  Decision step(const Perception& pc, Bug2Memory& memory) const {
     const BugOutcome o = bugStep(pc, memory.bug, p_);
     Decision d;
     d.terms[int(o.following ? PaperTerm::Obstacle : PaperTerm::Target)] = o.tracking;
@@ -45,11 +44,7 @@ class BugController final : public ControllerWithMemory<BugController, Bug2Memor
     d.event = o.left_boundary ? 2 : (o.following ? 1 : 0);
     return d;
   }
-  std::vector<TermInfo> terms() const override { return paperTerms(); }
-  std::vector<std::string> eventNames() const override { return {"go_to_goal", "follow_boundary", "leave"}; }
-
- private:
-  BugParams p_;
+  static std::vector<std::string> events() { return {"go_to_goal", "follow_boundary", "leave"}; }
 };
 
 }  // namespace

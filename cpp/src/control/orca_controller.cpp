@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "param_table.hpp"
+#include "method_controller.hpp"
 #include "swarmnav/control/orca.hpp"
 
 namespace swarmnav {
@@ -48,12 +48,11 @@ Vec2 hashedDirection(const Vec2& q) {
   return Vec2(std::cos(angle), std::sin(angle));
 }
 
-class OrcaController final : public ControllerWithMemory<OrcaController, ClockMemory> {
+class OrcaController final : public MethodController<OrcaController, OrcaKindParams> {
  public:
-  explicit OrcaController(const OrcaKindParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, ClockMemory& memory) const {
+  using MethodController::MethodController;
+  Decision step(const Perception& pc, ClockMemory&) const {
     thread_local std::vector<OrcaLine> lines, scratch;
-    memory.time += pc.dt;
     Vec2 preferred = orcaPreferredVelocity(pc.position, pc.target, pc.max_speed, pc.dt);
     if (p_.perturbation > 0.0) preferred += p_.perturbation * hashedDirection(pc.position);
     const OrcaOutcome o = orcaVelocity(pc, preferred, p_, lines, scratch);
@@ -65,11 +64,7 @@ class OrcaController final : public ControllerWithMemory<OrcaController, ClockMe
     d.event = o.infeasible ? 2 : (o.changed ? 1 : 0);
     return d;
   }
-  std::vector<TermInfo> terms() const override { return paperTerms(); }
-  std::vector<std::string> eventNames() const override { return {"free", "avoiding", "infeasible"}; }
-
- private:
-  OrcaKindParams p_;
+  static std::vector<std::string> events() { return {"free", "avoiding", "infeasible"}; }
 };
 
 }  // namespace

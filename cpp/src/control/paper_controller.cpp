@@ -10,7 +10,6 @@
 #include "swarmnav/control/obstacle_behaviour.hpp"
 #include "swarmnav/control/priority.hpp"
 #include "kinds.hpp"
-#include "param_table.hpp"
 
 namespace swarmnav {
 

@@ -2,12 +2,10 @@
 // A kind's parameter table as rows that document a field of its parameter struct and set it; the
 // registry checks the values (registry.cpp), the rows only carry them into the struct.
 #include <functional>
-#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "swarmnav/control/paper_terms.hpp"
 #include "swarmnav/control/registry.hpp"
 
 namespace swarmnav {
@@ -70,23 +68,6 @@ P fromValues(const std::vector<ParamRow<P>>& rows, const ParameterValues& values
   P p{};
   for (std::size_t k = 0; k < rows.size(); ++k) rows[k].set(p, values.at(k));
   return p;
-}
-
-/// The registry entry of a kind whose controller C is made from its parameter struct P: the
-/// parameter table from the rows, the terms and events from C itself, the factory.
-template <class C, class P>
-ControllerKind kindFromRows(std::string name, std::string description, std::vector<ParamRow<P>> rows) {
-  ControllerKind k;
-  k.name = std::move(name);
-  k.description = std::move(description);
-  k.parameters = tableInfo(rows);
-  const C probe{P{}};
-  k.terms = probe.terms();
-  k.events = probe.eventNames();
-  k.make = [rows = std::move(rows)](const ParameterValues& values) -> std::shared_ptr<Controller> {
-    return std::make_shared<C>(fromValues(rows, values));
-  };
-  return k;
 }
 
 }  // namespace swarmnav

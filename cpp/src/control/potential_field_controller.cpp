@@ -1,5 +1,5 @@
 // The fair potential field as a controller kind.
-#include "param_table.hpp"
+#include "method_controller.hpp"
 #include "swarmnav/control/potential_field.hpp"
 
 namespace swarmnav {
@@ -26,12 +26,11 @@ std::vector<ParamRow<PotentialFieldParams>> rows() {
   };
 }
 
-class PotentialFieldController final : public ControllerWithMemory<PotentialFieldController, ClockMemory> {
+class PotentialFieldController final : public MethodController<PotentialFieldController, PotentialFieldParams> {
  public:
-  explicit PotentialFieldController(const PotentialFieldParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, ClockMemory& memory) const {
+  using MethodController::MethodController;
+  Decision step(const Perception& pc, ClockMemory&) const {
     thread_local std::vector<ObstacleReading> walls;
-    memory.time += pc.dt;
     const PotentialFieldTerms t = potentialField(pc, p_, walls);
     Decision d;
     d.terms[int(PaperTerm::Target)] = t.attraction;
@@ -45,11 +44,7 @@ class PotentialFieldController final : public ControllerWithMemory<PotentialFiel
     d.event = stopped ? 2 : (repelled ? 1 : 0);
     return d;
   }
-  std::vector<TermInfo> terms() const override { return paperTerms(); }
-  std::vector<std::string> eventNames() const override { return {"free", "repelled", "stopped"}; }
-
- private:
-  PotentialFieldParams p_;
+  static std::vector<std::string> events() { return {"free", "repelled", "stopped"}; }
 };
 
 }  // namespace

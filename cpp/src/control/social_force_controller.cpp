@@ -1,5 +1,5 @@
 // The social force model as a controller kind: f_i is the force (unit mass).
-#include "param_table.hpp"
+#include "method_controller.hpp"
 #include "swarmnav/control/social_force.hpp"
 
 namespace swarmnav {
@@ -29,12 +29,11 @@ std::vector<ParamRow<SocialForceParams>> rows() {
   };
 }
 
-class SocialForceController final : public ControllerWithMemory<SocialForceController, ClockMemory> {
+class SocialForceController final : public MethodController<SocialForceController, SocialForceParams> {
  public:
-  explicit SocialForceController(const SocialForceParams& p) : p_(p) {}
-  Decision decide(const Perception& pc, ClockMemory& memory) const {
+  using MethodController::MethodController;
+  Decision step(const Perception& pc, ClockMemory&) const {
     thread_local std::vector<ObstacleReading> walls;
-    memory.time += pc.dt;
     const SocialForceTerms t = socialForce(pc, p_, walls);
     Decision d;
     d.terms[int(PaperTerm::Target)] = t.driving;
@@ -45,11 +44,7 @@ class SocialForceController final : public ControllerWithMemory<SocialForceContr
     d.event = walls.empty() ? (pc.neighbours.empty() ? 0 : 1) : 2;
     return d;
   }
-  std::vector<TermInfo> terms() const override { return paperTerms(); }
-  std::vector<std::string> eventNames() const override { return {"free", "robots_in_view", "walls_in_view"}; }
-
- private:
-  SocialForceParams p_;
+  static std::vector<std::string> events() { return {"free", "robots_in_view", "walls_in_view"}; }
 };
 
 }  // namespace

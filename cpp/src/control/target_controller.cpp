@@ -4,7 +4,7 @@
 
 #include "swarmnav/control/behaviours.hpp"
 #include "kinds.hpp"
-#include "param_table.hpp"
+#include "swarmnav/control/paper_terms.hpp"
 
 namespace swarmnav {
 

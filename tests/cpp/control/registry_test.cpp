@@ -89,7 +89,9 @@ TEST(ControllerRegistry, EveryKindsTableIsDocumentedAndItsDefaultsValid) {
       EXPECT_FALSE(p.unit.empty()) << p.name;
       EXPECT_FALSE(p.description.empty()) << p.name;
       EXPECT_EQ(parameterProblem(p, p.default_value), "") << p.name;
-      if (p.type == ParameterSpec::Choice) EXPECT_EQ(p.max, double(p.choices.size() - 1)) << p.name;
+      if (p.type == ParameterSpec::Choice) {
+        EXPECT_EQ(p.max, double(p.choices.size() - 1)) << p.name;
+      }
     }
     // The controller made with the defaults declares the kind's terms and events.
     const auto c = makeController(name);
