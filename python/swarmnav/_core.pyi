@@ -15,6 +15,16 @@ _Points = Union[npt.NDArray[np.float64], Sequence[Sequence[float]]]
 _Floats = Union[npt.NDArray[np.float64], Sequence[float]]
 _Ints = Union[npt.NDArray[np.int32], Sequence[int]]
 
+
+class EngineError(ValueError):
+    """A bad engine input: which item (``what``: world, robot, obstacle; ``index``, −1 for the
+    world), which of its settings (``field``, may be empty) and why (``reason``)."""
+
+    what: str
+    index: int
+    field: str
+    reason: str
+
 class Controller:
     """A navigation controller (opaque)."""
 

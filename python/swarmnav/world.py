@@ -8,6 +8,7 @@ import numpy as np
 
 from ._engine import core
 from .scenario import DEFAULT_KIND, Scenario, ScenarioError
+from .scenario.engine_check import add_obstacles, scenario_error
 from .scenario.robot_models import robot_models
 
 
@@ -69,25 +70,17 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
                        record_every=record_every if record_every is not None else w.record_every,
                        introspection=introspection, line_of_sight=w.line_of_sight, seed=w.seed)
     try:
-        for spec in scenario.obstacle_specs():
-            name = f"obstacles[{spec['index']}] ({spec['kind']})"
-            if spec["kind"] == "circle":
-                world.add_circle(spec["center"], spec["radius"], name)
-            elif spec["kind"] == "polygon":
-                world.add_polygon(np.asarray(spec["points"], float), name)
-            else:
-                world.add_wall(np.asarray(spec["points"], float), spec["thickness"], name)
-    except ValueError as exc:
-        index = int(str(exc).split("]")[0].split("[")[1]) if str(exc).startswith("obstacles[") else 0
-        raise ScenarioError(scenario.source, ("obstacles", index), str(exc).split(": ", 1)[-1]) from None
+        add_obstacles(world, scenario)
+    except core.EngineError as exc:  # the engine's checks, at the scenario's key path
+        raise scenario_error(scenario, None, exc) from None
     if robots:
         t = scenario.robot_table()
         try:
             world.add_robots(t.position, t.radius, t.max_speed, t.vision_radius, t.rays.astype(np.int32),
                              t.group.astype(np.int32), t.target, t.goal_radius, models=robot_models(scenario))
             world.check_start()
-        except ValueError as exc:
-            raise ScenarioError(scenario.source, ("groups",), str(exc)) from None
+        except core.EngineError as exc:
+            raise scenario_error(scenario, t, exc) from None
         if controller is not None or scenario.controller.get("kind") == "python":
             world.set_python_controller(python_controller(scenario, controller))
         else:

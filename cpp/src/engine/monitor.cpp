@@ -7,6 +7,13 @@
 #include "engine/world_impl.hpp"
 
 namespace swarmnav {
+namespace {
+
+EngineError startOverlap(int robot, const std::string& reason) {
+  return EngineError("robot", robot, "position", reason, "robot " + std::to_string(robot) + " " + reason);
+}
+
+}  // namespace
 
 void World::checkStart() const {
   const Impl& m = *impl_;
@@ -20,14 +27,14 @@ void World::checkStart() const {
     grid.forEachNear(qi, [&](int j) {
       if (j <= i) return;
       if ((m.q(j) - qi).norm() < m.robots[i].radius + m.robots[j].radius)
-        throw std::invalid_argument("robot " + std::to_string(i) + " at " + str(qi) + " overlaps robot " +
-                                    std::to_string(j) + " at " + str(m.q(j)) + " at the start");
+        throw startOverlap(i, "at " + str(qi) + " overlaps robot " + std::to_string(j) + " at " + str(m.q(j)) +
+                                  " at the start");
     });
     m.obstacle_world.gather(qi, m.robots[i].radius, near);
     for (int k : near)
       if (signedDistance(m.pieces[k], qi) < m.robots[i].radius)
-        throw std::invalid_argument("robot " + std::to_string(i) + " at " + str(qi) + " overlaps " +
-                                    m.obstacles[m.pieces[k].obstacle].name + " at the start");
+        throw startOverlap(i, "at " + str(qi) + " overlaps " + m.obstacles[m.pieces[k].obstacle].name +
+                                  " at the start");
   }
 }
 

@@ -6,17 +6,21 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/errors.hpp"
 #include "engine/world_impl.hpp"
 
 namespace swarmnav {
 
-void checkRobotModels(const RobotDef& r, const WorldDef& def, const std::string& who) {
-  auto bad = [&](const std::string& why) { throw std::invalid_argument(who + ": " + why); };
+void checkRobotModels(const RobotDef& r, const WorldDef& def, int index) {
+  const std::string who = "robot " + std::to_string(index);
+  auto bad = [&](const std::string& field, const std::string& why) {
+    throw EngineError("robot", index, field, why, who + ": " + why);
+  };
   auto sigma = [&](const char* key, double v) {
-    if (!(std::isfinite(v) && v >= 0 && v <= 1e6)) bad(std::string(key) + " must be 0 to 1e6 (got " + std::to_string(v) + ")");
+    if (!(std::isfinite(v) && v >= 0 && v <= 1e6)) bad(key, std::string(key) + " must be 0 to 1e6 (got " + std::to_string(v) + ")");
   };
   auto probability = [&](const char* key, double v) {
-    if (!(v >= 0 && v <= 1)) bad(std::string(key) + " must be a probability in [0, 1] (got " + std::to_string(v) + ")");
+    if (!(v >= 0 && v <= 1)) bad(key, std::string(key) + " must be a probability in [0, 1] (got " + std::to_string(v) + ")");
   };
   const SensingDef& m = r.sensing;
   sigma("sensing.ray_noise", m.ray_noise);
@@ -27,22 +31,22 @@ void checkRobotModels(const RobotDef& r, const WorldDef& def, const std::string&
   sigma("sensing.neighbour_velocity_noise", m.neighbour_velocity_noise);
   probability("sensing.neighbour_miss", m.neighbour_miss);
   if (m.latency_steps < 0 || m.latency_steps > kMaxLatencySteps)
-    bad("sensing.latency_steps must be 0 to " + std::to_string(kMaxLatencySteps) + " (got " +
+    bad("sensing.latency_steps", "sensing.latency_steps must be 0 to " + std::to_string(kMaxLatencySteps) + " (got " +
         std::to_string(m.latency_steps) + ")");
   if (!(m.field_of_view > 0 && m.field_of_view <= 360))
-    bad("sensing.field_of_view must be > 0 and <= 360 degrees (got " + std::to_string(m.field_of_view) + ")");
+    bad("sensing.field_of_view", "sensing.field_of_view must be > 0 and <= 360 degrees (got " + std::to_string(m.field_of_view) + ")");
   sigma("sensing.self_position_noise", m.self_position_noise);
   sigma("sensing.self_velocity_noise", m.self_velocity_noise);
   sigma("sensing.odometry_drift", m.odometry_drift);
   if (m.rays_hit_robots && !def.robot_bodies)
-    bad("sensing.rays_hit_robots needs the robots' Box2D bodies (WorldDef::robot_bodies)");
+    bad("sensing.rays_hit_robots", "sensing.rays_hit_robots needs the robots' Box2D bodies (WorldDef::robot_bodies)");
   sigma("actuation.velocity_noise", r.actuation.velocity_noise);
   sigma("actuation.max_acceleration", r.actuation.max_acceleration);
   sigma("actuation.lag", r.actuation.lag);
   const KinematicsDef& k = r.kinematics;
-  if (k.kind != Kinematics::Holonomic && k.kind != Kinematics::Unicycle) bad("kinematics must be holonomic or unicycle");
+  if (k.kind != Kinematics::Holonomic && k.kind != Kinematics::Unicycle) bad("kinematics", "kinematics must be holonomic or unicycle");
   if (!(std::isfinite(k.max_angular_speed) && k.max_angular_speed > 0 && k.max_angular_speed <= 1e6))
-    bad("max_angular_speed must be > 0 and <= 1e6 rad/s (got " + std::to_string(k.max_angular_speed) + ")");
+    bad("max_angular_speed", "max_angular_speed must be > 0 and <= 1e6 rad/s (got " + std::to_string(k.max_angular_speed) + ")");
   sigma("wheel_base", k.wheel_base);
   sigma("lookahead", k.lookahead);
 }

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/errors.hpp"
+
 namespace swarmnav {
 namespace {
 
@@ -18,8 +20,9 @@ std::string who(const ObstacleDef& d) {
   return "obstacle";
 }
 
-[[noreturn]] void fail(const ObstacleDef& d, const std::string& reason) {
-  throw std::invalid_argument(who(d) + ": " + reason);
+/// The obstacle's index is not known here: World::addObstacle adds it.
+[[noreturn]] void fail(const ObstacleDef& d, const char* field, const std::string& reason) {
+  throw EngineError("obstacle", -1, field, reason, who(d) + ": " + reason);
 }
 
 bool finitePoint(const Vec2& p) {
@@ -36,14 +39,14 @@ std::string str(const Vec2& p) {
 void checkPoints(const ObstacleDef& d, bool closed) {
   for (std::size_t k = 0; k < d.points.size(); ++k)
     if (!finitePoint(d.points[k]))
-      fail(d, "point " + std::to_string(k) + " is not finite or beyond ±1e6 m");
+      fail(d, "points", "point " + std::to_string(k) + " is not finite or beyond ±1e6 m");
   const std::size_t n = d.points.size();
   const std::size_t pairs = closed ? n : n - 1;
   for (std::size_t k = 0; k < pairs; ++k) {
     const Vec2& a = d.points[k];
     const Vec2& b = d.points[(k + 1) % n];
     if ((b - a).norm() < kMinPointGap)
-      fail(d, "points " + std::to_string(k) + " and " + std::to_string((k + 1) % n) +
+      fail(d, "points", "points " + std::to_string(k) + " and " + std::to_string((k + 1) % n) +
                   " are closer than 5 mm: " + str(a) + ", " + str(b));
   }
 }
@@ -66,13 +69,13 @@ void checkConvex(const ObstacleDef& d) {
     const double c = orientation * cross(e1, e2);
     // Strict convexity with a tolerance: Box2D drops collinear points and asserts on slivers.
     if (c <= 1e-6 * e1.norm() * e2.norm())
-      fail(d, c < 0 ? "not convex (turns the other way at point " + std::to_string((k + 1) % n) + ")"
+      fail(d, "points", c < 0 ? "not convex (turns the other way at point " + std::to_string((k + 1) % n) + ")"
                     : "points " + std::to_string(k) + ", " + std::to_string((k + 1) % n) + ", " +
                           std::to_string((k + 2) % n) + " are collinear");
     turning += std::atan2(cross(e1, e2), e1.dot(e2));
   }
   // A star-shaped loop turns every vertex the same way but winds more than once.
-  if (std::abs(std::abs(turning) - 2 * M_PI) > 1e-6) fail(d, "self-intersecting");
+  if (std::abs(std::abs(turning) - 2 * M_PI) > 1e-6) fail(d, "points", "self-intersecting");
 }
 
 }  // namespace
@@ -82,26 +85,26 @@ std::vector<ObstaclePiece> buildPieces(const ObstacleDef& d, int index);
 void validateObstacle(const ObstacleDef& d) {
   switch (d.kind) {
     case ObstacleKind::Circle:
-      if (!finitePoint(d.center)) fail(d, "centre is not finite or beyond ±1e6 m");
+      if (!finitePoint(d.center)) fail(d, "center", "centre is not finite or beyond ±1e6 m");
       if (!std::isfinite(d.radius) || d.radius < kMinFeature / 2)
-        fail(d, "radius must be finite and at least 0.005 m (got " + std::to_string(d.radius) + ")");
+        fail(d, "radius", "radius must be finite and at least 0.005 m (got " + std::to_string(d.radius) + ")");
       return;
     case ObstacleKind::Polygon:
       if (d.points.size() < 3 || d.points.size() > 8)
-        fail(d, "a polygon needs 3 to 8 points (got " + std::to_string(d.points.size()) + ")");
+        fail(d, "points", "a polygon needs 3 to 8 points (got " + std::to_string(d.points.size()) + ")");
       checkPoints(d, true);
       checkConvex(d);
-      if (std::abs(twiceArea(d.points)) < 2 * kMinFeature * kMinFeature) fail(d, "area is too small");
+      if (std::abs(twiceArea(d.points)) < 2 * kMinFeature * kMinFeature) fail(d, "points", "area is too small");
       return;
     case ObstacleKind::Wall:
       if (d.points.size() < 2)
-        fail(d, "a wall needs at least 2 points (got " + std::to_string(d.points.size()) + ")");
+        fail(d, "points", "a wall needs at least 2 points (got " + std::to_string(d.points.size()) + ")");
       if (!std::isfinite(d.thickness) || d.thickness < kMinFeature)
-        fail(d, "thickness must be finite and at least 0.01 m (got " + std::to_string(d.thickness) + ")");
+        fail(d, "thickness", "thickness must be finite and at least 0.01 m (got " + std::to_string(d.thickness) + ")");
       checkPoints(d, false);
       return;
   }
-  fail(d, "unknown obstacle kind");
+  fail(d, "kind", "unknown obstacle kind");
 }
 
 namespace {
@@ -118,9 +121,16 @@ void checkAsFloat(const ObstacleDef& d, const ObstaclePiece& piece) {
   try {
     checkPoints(rounded, true);
     checkConvex(rounded);
-  } catch (const std::invalid_argument& e) {
-    fail(d, std::string("too small for its distance from the origin (Box2D stores float32): ") +
-                (std::string(e.what()).substr(who(d).size() + 2)));
+  } catch (const EngineError& e) {
+    double far = 0.0;
+    for (const Vec2& p : piece.points) far = std::max({far, std::abs(p.x()), std::abs(p.y())});
+    const float f = static_cast<float>(far);
+    std::ostringstream why;
+    why << "too small or thin for its distance from the origin: Box2D stores shapes in float32, whose "
+           "coordinates are " << (std::nextafter(f, INFINITY) - f) << " m apart at " << far
+        << " m, and rounded so the shape is degenerate (" << e.reason()
+        << "); enlarge it or move it closer to the origin";
+    fail(d, "", why.str());  // the whole shape: no one of its fields
   }
 }
 

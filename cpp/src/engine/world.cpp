@@ -21,6 +21,7 @@
 
 #include "engine/actuation.hpp"
 #include "engine/counter_rng.hpp"
+#include "engine/errors.hpp"
 #include "engine/shape_checks.hpp"
 #include "engine/world_impl.hpp"
 
@@ -31,14 +32,13 @@ World::Impl::Scratch& World::Impl::threadScratch() {
 }
 
 World::World(const WorldDef& def) {
-  if (!(std::isfinite(def.dt) && def.dt > 0))
-    throw std::invalid_argument("world.dt: must be a finite number > 0 (got " + std::to_string(def.dt) + ")");
+  auto bad = [](const char* field, const std::string& why) {
+    throw EngineError("world", -1, field, why, std::string("world.") + field + ": " + why);
+  };
+  if (!(std::isfinite(def.dt) && def.dt > 0)) bad("dt", "must be a finite number > 0 (got " + std::to_string(def.dt) + ")");
   if (def.threads < 0 || def.threads > 1024)
-    throw std::invalid_argument("world.threads: must be 0 (all cores) to 1024 (got " +
-                                std::to_string(def.threads) + ")");
-  if (def.record_every < 0)
-    throw std::invalid_argument("world.record_every: must be >= 0 (got " +
-                                std::to_string(def.record_every) + ")");
+    bad("threads", "must be 0 (all cores) to 1024 (got " + std::to_string(def.threads) + ")");
+  if (def.record_every < 0) bad("record_every", "must be >= 0 (got " + std::to_string(def.record_every) + ")");
   impl_ = std::make_unique<Impl>(def);
 }
 
@@ -49,8 +49,14 @@ int World::addObstacle(const ObstacleDef& def) {
   ObstacleDef named = def;
   const int index = static_cast<int>(impl_->obstacles.size());
   if (named.name.empty()) named.name = "obstacles[" + std::to_string(index) + "]";
-  validateObstacle(named);
-  for (auto& piece : toPieces(named, index)) {
+  std::vector<ObstaclePiece> pieces;
+  try {
+    validateObstacle(named);
+    pieces = toPieces(named, index);
+  } catch (const EngineError& e) {  // the checks name the obstacle; its index is known here
+    throw EngineError("obstacle", index, e.field(), e.reason(), e.what());
+  }
+  for (auto& piece : pieces) {
     impl_->obstacle_world.add(piece, static_cast<int>(impl_->pieces.size()));
     impl_->pieces.push_back(std::move(piece));
   }
@@ -62,24 +68,30 @@ int World::addRobot(const RobotDef& r) {
   if (impl_->started) throw std::logic_error("addRobot: the world has already started");
   const int index = impl_->n();
   const std::string who = "robot " + std::to_string(index);
-  auto bad = [&](const std::string& why) { throw std::invalid_argument(who + ": " + why); };
+  auto bad = [&](const char* field, const std::string& why) {
+    throw EngineError("robot", index, field, why, who + ": " + why);
+  };
   auto inRange = [](const Vec2& v) {
     return finite(v) && std::abs(v.x()) < kMaxCoordinate && std::abs(v.y()) < kMaxCoordinate;
   };
-  if (!inRange(r.position)) bad("position " + str(r.position) + " is not finite or beyond ±1e6 m");
-  if (!finite(r.velocity)) bad("velocity is not finite");
-  if (!inRange(r.target)) bad("target " + str(r.target) + " is not finite or beyond ±1e6 m");
-  if (!(std::isfinite(r.radius) && r.radius >= 0.01)) bad("radius must be >= 0.01 m (got " + std::to_string(r.radius) + ")");
-  if (!(std::isfinite(r.max_speed) && r.max_speed > 0)) bad("max_speed must be > 0 (got " + std::to_string(r.max_speed) + ")");
-  if (!(std::isfinite(r.vision_radius) && r.vision_radius > 0)) bad("vision_radius must be > 0 (got " + std::to_string(r.vision_radius) + ")");
-  if (!(std::isfinite(r.goal_radius) && r.goal_radius > 0)) bad("goal_radius must be > 0 (got " + std::to_string(r.goal_radius) + ")");
-  if (r.rays < 3 || r.rays > 4096) bad("rays must be 3 to 4096 (got " + std::to_string(r.rays) + ")");
-  if (r.group < 0) bad("group must be >= 0");
+  if (!inRange(r.position)) bad("position", "position " + str(r.position) + " is not finite or beyond ±1e6 m");
+  if (!finite(r.velocity)) bad("velocity", "velocity is not finite");
+  if (!inRange(r.target)) bad("target", "target " + str(r.target) + " is not finite or beyond ±1e6 m");
+  if (!(std::isfinite(r.radius) && r.radius >= 0.01))
+    bad("radius", "radius must be >= 0.01 m (got " + std::to_string(r.radius) + ")");
+  if (!(std::isfinite(r.max_speed) && r.max_speed > 0))
+    bad("max_speed", "max_speed must be > 0 (got " + std::to_string(r.max_speed) + ")");
+  if (!(std::isfinite(r.vision_radius) && r.vision_radius > 0))
+    bad("vision_radius", "vision_radius must be > 0 (got " + std::to_string(r.vision_radius) + ")");
+  if (!(std::isfinite(r.goal_radius) && r.goal_radius > 0))
+    bad("goal_radius", "goal_radius must be > 0 (got " + std::to_string(r.goal_radius) + ")");
+  if (r.rays < 3 || r.rays > 4096) bad("rays", "rays must be 3 to 4096 (got " + std::to_string(r.rays) + ")");
+  if (r.group < 0) bad("group", "group must be >= 0");
   if (r.max_speed * impl_->def.dt >= r.radius)
-    bad("max_speed × dt = " + std::to_string(r.max_speed * impl_->def.dt) +
+    bad("dt", "max_speed × dt = " + std::to_string(r.max_speed * impl_->def.dt) +
         " m per step reaches the robot's radius " + std::to_string(r.radius) +
         " m: collisions could be stepped over; lower dt or max_speed");
-  checkRobotModels(r, impl_->def, who);
+  checkRobotModels(r, impl_->def, index);
   impl_->robots.push_back(r);
   const Vec2 v0 = clampNorm(r.velocity, r.max_speed);
   impl_->pos.insert(impl_->pos.end(), {r.position.x(), r.position.y()});

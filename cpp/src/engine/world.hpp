@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/errors.hpp"
 #include "engine/robot_models.hpp"
 #include "engine/shapes.hpp"
 #include "swarmnav/control/batch_controller.hpp"

@@ -52,7 +52,7 @@ constexpr int kMaxLatencySteps = 10000;
 }  // namespace
 
 /// Refuses robot-model values out of range, naming the key (robot_models.cpp).
-void checkRobotModels(const RobotDef& r, const WorldDef& def, const std::string& who);
+void checkRobotModels(const RobotDef& r, const WorldDef& def, int index);  // throws EngineError
 
 struct World::Impl {
   /// Per-robot monitoring state: the overlaps seen after the previous step.

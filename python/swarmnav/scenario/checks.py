@@ -1,5 +1,6 @@
 """Cross-field checks a single model cannot make: group names and counts, time step and
-recording budget, float32 shapes, targets inside obstacles, overlapping starts."""
+recording budget, targets inside obstacles, overlapping starts. (The obstacles' shapes in
+float32 are the engine's to check: engine_check.py.)"""
 from __future__ import annotations
 
 import math
@@ -9,7 +10,7 @@ import numpy as np
 from . import geometry
 from .errors import ScenarioError, xy
 from .estimates import check_recording
-from .limits import COORDINATE_LIMIT, MAX_STEPS, OVERLAP_TOLERANCE
+from .limits import MAX_STEPS, OVERLAP_TOLERANCE
 from .placement import describe_robot
 from .robot_models import check_latency
 from .schema import RobotTable, Scenario
@@ -60,36 +61,6 @@ def check_time(s: Scenario, src: str) -> None:
                 f"use dt < {group.radius / group.max_speed:g} s",
             )
     check_recording(s, src, steps)
-
-
-def check_float32_shapes(s: Scenario, specs: list[dict], src: str) -> None:
-    """Polygons (boxes, polygons, wall segments) must stay valid once rounded to float32.
-
-    Box2D stores vertices as float32: far from the origin their spacing grows to 0.0625 m
-    at 1e6 m, and a small or thin shape out there collapses into a degenerate one, on which
-    Box2D's assertions abort the whole process.
-    """
-    for spec in specs:
-        if spec["kind"] == "circle":
-            continue
-        if spec["kind"] == "polygon":
-            pieces = [np.asarray(spec["points"], dtype=np.float64)]
-        else:
-            pieces = geometry.wall_segment_boxes(spec["points"], spec["thickness"])
-        for piece in pieces:
-            if not np.all(np.abs(piece) < COORDINATE_LIMIT):
-                continue  # the engine refuses these itself: "point ... is beyond ±1e6 m"
-            problem = geometry.polygon_problem(np.asarray(piece, dtype=np.float32).astype(np.float64))
-            if problem:
-                i = spec["index"]
-                far = float(np.abs(piece).max())
-                raise ScenarioError(
-                    src,
-                    ("obstacles", i, s.obstacles[i].kind),
-                    f"too small or thin for its distance from the origin: the engine stores shapes in "
-                    f"float32, whose coordinates are {float(np.spacing(np.float32(far))):g} m apart at {far:.3g} m, "
-                    f"and rounded so the shape is degenerate ({problem}); enlarge it or move it closer to the origin",
-                )
 
 
 def check_targets(s: Scenario, specs: list[dict], src: str) -> None:

@@ -7,8 +7,9 @@ import yaml
 from pydantic import ValidationError
 
 from . import estimates
-from .checks import check_float32_shapes, check_groups, check_start_overlaps, check_targets, check_time
+from .checks import check_groups, check_start_overlaps, check_targets, check_time
 from .controller import checked_controller
+from .engine_check import check_obstacles
 from .errors import ScenarioError, type_word
 from .limits import INT_LIMIT
 from .overrides import apply_parsed, parse_overrides
@@ -141,7 +142,7 @@ def _check(s: Scenario) -> None:
     estimates.check_robot_count(s, src)  # before a single robot is placed
     check_time(s, src)
     specs = s.obstacle_specs()
-    check_float32_shapes(s, specs, src)
+    check_obstacles(s)  # as the engine takes them (float32 shapes): the engine says
     check_targets(s, specs, src)
 
 

@@ -184,7 +184,7 @@ BAD_FILES = [
      "not convex"),
     ("polygon-degenerate-in-float32", polygon([[9.99e5, 9.99e5], [9.99e5 + 1, 9.99e5], [9.99e5, 9.99e5 + 0.006]]),
      "obstacles[0].polygon", "float32"),
-    ("box-degenerate-in-float32", {("obstacles",): [{"box": {"center": [9.99e5, 9.99e5], "size": [0.01, 0.01]}}]},
+    ("box-degenerate-in-float32", {("obstacles",): [{"box": {"center": [9.99e5, 9.99e5], "size": [0.02, 0.02]}}]},
      "obstacles[0].box", "float32"),
     ("wall-degenerate-in-float32", wall([[9.99e5, 9.99e5], [9.99e5 + 1, 9.99e5]], 0.01), "obstacles[0].wall",
      "float32"),
@@ -275,8 +275,8 @@ FILE_CASES = [pytest.param(render(e), p, r, id=i) for i, e, p, r in BAD_FILES] +
     pytest.param(t, p, r, id=i) for i, t, p, r in BAD_TEXTS
 ]
 
-#: Files on which only the loader stands between the user and a Box2D abort (the engine's own
-#: checks work in double precision and let them through): the CLI runs them in a process of
+#: Files on which only the float32 shape check stands between the user and a Box2D abort (the
+#: engine's, which the loader asks: scenario/engine_check.py): the CLI runs them in a process of
 #: its own, so that a regression fails these tests instead of killing the test session.
 ABORT_IF_UNCHECKED = {"polygon-degenerate-in-float32", "box-degenerate-in-float32", "wall-degenerate-in-float32"}
 
