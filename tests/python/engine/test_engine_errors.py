@@ -1,0 +1,102 @@
+"""The engine's input errors are structured: ``_core.EngineError`` (a ``ValueError``) names the
+item (``what``, ``index``), the setting at fault (``field``) and the ``reason``, and its message
+is the engine's one line; the loader turns them into key paths of the scenario."""
+from __future__ import annotations
+
+import pickle
+
+import pytest
+
+import swarmnav
+from swarmnav import _core
+from swarmnav.scenario.engine_check import key_path
+
+SCENE = {"name": "e", "world": {"duration": 1},
+         "groups": [{"name": "a", "count": 2, "target": [20, 0], "start": {"positions": [[0, 0], [0, 3]]}},
+                    {"name": "b", "count": 1, "target": [20, 5], "start": {"positions": [[0, 6]]}}],
+         "obstacles": [{"circle": {"center": [10, 0], "radius": 1}}, {"box": {"center": [10, 8], "size": [1, 2]}}]}  # fmt: skip
+
+
+def _raised(call):
+    with pytest.raises(_core.EngineError) as info:
+        call()
+    return info.value
+
+
+def test_engine_error_is_a_value_error():
+    assert issubclass(_core.EngineError, ValueError)
+
+
+def test_world_setting():
+    e = _raised(lambda: _core.World(dt=-1.0))
+    assert (e.what, e.index, e.field) == ("world", -1, "dt")
+    assert str(e) == f"world.dt: {e.reason}"
+    assert e.reason.startswith("must be a finite number > 0")
+
+
+def test_robot_field_and_index():
+    w = _core.World(dt=0.03, threads=1)
+    w.add_robot((0.0, 0.0), (5.0, 0.0))
+    e = _raised(lambda: w.add_robot((3.0, 0.0), (5.0, 0.0), radius=0.001))
+    assert (e.what, e.index, e.field) == ("robot", 1, "radius")
+    assert str(e) == f"robot 1: {e.reason}"
+
+
+def test_obstacle_index_and_field():
+    w = _core.World(dt=0.03, threads=1)
+    w.add_circle((0.0, 0.0), 1.0)
+    e = _raised(lambda: w.add_wall([(0.0, 5.0)], 0.2))
+    assert (e.what, e.index, e.field) == ("obstacle", 1, "points")
+    assert str(e) == f"obstacles[1]: {e.reason}"
+    assert "at least 2 points" in e.reason
+
+
+def test_start_overlap_names_the_robot():
+    w = _core.World(dt=0.03, threads=1)
+    w.add_circle((0.0, 0.0), 1.0, "post")
+    w.add_robot((5.0, 0.0), (9.0, 0.0))
+    w.add_robot((0.5, 0.0), (9.0, 0.0))
+    e = _raised(w.check_start)
+    assert (e.what, e.index, e.field) == ("robot", 1, "position")
+    assert "overlaps post" in e.reason
+
+
+def test_attributes_survive_pickling():
+    """Sweeps move errors between processes."""
+    e = pickle.loads(pickle.dumps(_raised(lambda: _core.World(threads=-1))))
+    assert isinstance(e, _core.EngineError)
+    assert (e.what, e.index, e.field) == ("world", -1, "threads")
+
+
+def test_key_paths_of_engine_errors():
+    s = swarmnav.parse_scenario(SCENE)
+    t = s.robot_table()
+    w = _core.World(dt=0.03, threads=1)
+    w.add_robot((0.0, 0.0), (5.0, 0.0))
+    w.add_robot((0.0, 3.0), (5.0, 0.0))
+    radius = _raised(lambda: w.add_robot((0.0, 6.0), (5.0, 0.0), radius=0.001))  # robot 2: group b
+    assert key_path(s, t, radius) == ("groups", 1, "radius")
+    dropout = _raised(lambda: w.add_robots([[0.0, 9.0]], [0.25], [2.0], [4.0], [32], [0], [[5.0, 0.0]], [2.0],
+                                           models={"sensing.ray_dropout": [2.0]}))
+    assert dropout.index == 2 and dropout.field == "sensing.ray_dropout"
+    assert key_path(s, t, dropout) == ("groups", 1, "sensing", "ray_dropout")
+    w.add_robot((0.1, 0.0), (5.0, 0.0))  # robot 3 (in the scenario: none; robot 0's start is overlapped)
+    overlap = _raised(w.check_start)
+    assert overlap.index == 0 and key_path(s, t, overlap) == ("groups", 0, "start", "positions", 0)
+    wall = _raised(lambda: _core.World().add_wall([(0.0, 5.0)], 0.2))
+    assert key_path(s, t, wall) == ("obstacles", 0, "circle")  # points is not a circle's key
+    box = _core.World()
+    box.add_circle((0.0, 0.0), 1.0)
+    thin = _raised(lambda: box.add_wall([(0.0, 5.0)], 0.001))
+    assert key_path(s, t, thin) == ("obstacles", 1, "box")
+    assert key_path(s, t, _raised(lambda: _core.World(record_every=-1))) == ("world", "record_every")
+
+
+def test_the_loader_reports_the_engines_float32_check_at_the_obstacle():
+    far = {**SCENE, "obstacles": [{"circle": {"center": [10, 0], "radius": 1}},
+                                  {"box": {"center": [9.99e5, 9.99e5], "size": [0.02, 0.02]}}]}
+    with pytest.raises(swarmnav.ScenarioError) as info:
+        swarmnav.parse_scenario(far)
+    assert info.value.path == ("obstacles", 1, "box")
+    assert "float32, whose coordinates are 0.0625 m apart" in info.value.reason
+    assert info.value.reason.endswith("enlarge it or move it closer to the origin")
