@@ -126,9 +126,9 @@ void checkAsFloat(const ObstacleDef& d, const ObstaclePiece& piece) {
     for (const Vec2& p : piece.points) far = std::max({far, std::abs(p.x()), std::abs(p.y())});
     const float f = static_cast<float>(far);
     std::ostringstream why;
-    why << "too small or thin for its distance from the origin: Box2D stores shapes in float32, whose "
+    why << "too small for its distance from the origin: Box2D stores shapes in float32, whose "
            "coordinates are " << (std::nextafter(f, INFINITY) - f) << " m apart at " << far
-        << " m, and rounded so the shape is degenerate (" << e.reason()
+        << " m, and rounded the shape is degenerate (" << e.reason()
         << "); enlarge it or move it closer to the origin";
     fail(d, "", why.str());  // the whole shape: no one of its fields
   }

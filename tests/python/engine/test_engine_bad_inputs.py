@@ -139,7 +139,9 @@ _ENGINE_RUNNER = textwrap.dedent(
                 exec(code, {"np": np, "core": core, "w": w})
                 outcome = {"raised": None, "message": ""}
             except BaseException as exc:
-                outcome = {"raised": type(exc).__name__, "message": str(exc)}
+                # The built-in class it is (the engine's EngineError is a ValueError).
+                builtin = next(c for c in type(exc).__mro__ if c.__module__ == "builtins")
+                outcome = {"raised": builtin.__name__, "message": str(exc)}
             os.write(write_end, json.dumps(outcome).encode())
             os._exit(0)
         os.close(write_end)

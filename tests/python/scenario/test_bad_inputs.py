@@ -28,7 +28,6 @@ import pytest
 import yaml
 
 from swarmnav import cli
-from swarmnav.engine import build_world, run
 from swarmnav.scenario import ScenarioError, format_path, load_scenario
 
 # --- building bad files ---------------------------------------------------------------------
@@ -245,8 +244,8 @@ BAD_TEXTS = [
 # Files the loader passes but the engine refuses when the world is built (validate builds it).
 ENGINE_REFUSED = [
     ("box-corner-beyond-1e6", {("obstacles",): [{"box": {"center": [Y("9.0e+5"), 5], "size": [Y("3.0e+5"), 1]}}]},
-     "obstacles[0]", "beyond ±1e6 m"),
-    ("circle-centre-at-1e6", {("obstacles", 0, "circle", "center"): [Y("1.0e+6"), 0]}, "obstacles[0]",
+     "obstacles[0].box", "beyond ±1e6 m"),
+    ("circle-centre-at-1e6", {("obstacles", 0, "circle", "center"): [Y("1.0e+6"), 0]}, "obstacles[0].circle.center",
      "beyond ±1e6 m"),
 ]  # fmt: skip
 
@@ -340,13 +339,10 @@ def test_cli_run_refuses_and_writes_nothing(request, tmp_path, capsys, text, key
                          ids=[c[0] for c in ENGINE_REFUSED])
 def test_engine_refusals_reach_every_door(tmp_path, capsys, edits, key_path, reason):
     path = _write(tmp_path, "bad", render(edits))
-    scenario = load_scenario(path)  # the loader lets it through ...
-    with pytest.raises(ScenarioError) as info:  # ... the engine does not, with the same form of message
-        build_world(scenario, threads=1, record_every=0)
+    with pytest.raises(ScenarioError) as info:  # the loader asks the engine, which refuses it
+        load_scenario(path)
     assert format_path(info.value.path) == key_path and reason in info.value.reason
     assert _first_line(info.value).startswith(_expected_prefix(path, key_path))
-    with pytest.raises(ScenarioError):
-        run(scenario, progress=False)
     assert cli.main(["validate", str(path)]) == cli.EXIT_INVALID
     _check_cli_error(capsys, path, key_path, reason)
     out = tmp_path / "out"
