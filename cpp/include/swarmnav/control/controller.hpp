@@ -12,8 +12,11 @@
 
 namespace swarmnav {
 
-/// Most force terms a decision can carry (a kind declares how many it uses, in order).
-constexpr int kMaxTerms = 8;
+/// Most force terms a decision can carry (a kind declares how many it uses, in order). Four, as
+/// many as every kind uses today: a decision per robot is copied every step, and 8 slots (216
+/// bytes instead of 120) measured 3-5 % slower at 10,000 robots (BENCHMARKS.md). A kind with
+/// more terms raises it here.
+constexpr int kMaxTerms = 4;
 
 /// One force term a controller declares: its name and the sign it enters the force with, so that
 /// u = Σ_k sign_k · weight_k · term_k (the paper's damping enters with −1). For introspection
@@ -28,8 +31,7 @@ struct Decision {
   Vec2 force{0.0, 0.0};  ///< u_i, m/s² (unit mass)
   /// The unweighted terms, in the order of Controller::terms(); unused entries stay zero
   /// (Eigen does not zero itself, so say it).
-  std::array<Vec2, kMaxTerms> terms{Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero(),
-                                    Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
+  std::array<Vec2, kMaxTerms> terms{Vec2::Zero(), Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};
   std::array<double, kMaxTerms> weights{};  ///< the weight of each term
   int event = 0;                            ///< index into Controller::eventNames()
 };
