@@ -14,7 +14,7 @@ namespace swarmnav {
 
 /// Most force terms a decision can carry (a kind declares how many it uses, in order). Four, as
 /// many as every kind uses today: a decision per robot is copied every step, and 8 slots (216
-/// bytes instead of 120) measured 3-5 % slower at 10,000 robots (BENCHMARKS.md). A kind with
+/// bytes instead of 120) measured up to 5 % slower at 10,000 robots (BENCHMARKS.md). A kind with
 /// more terms raises it here.
 constexpr int kMaxTerms = 4;
 
