@@ -39,7 +39,12 @@ class DaskExecutor:
             while queue or inflight:
                 while queue and len(inflight) < window and not stop.requested:
                     task = queue.popleft()
-                    future = self.client.submit(self.fn, task, key=f"swarmnav-run-{tag}-{next(submitted)}", pure=False)
+                    try:
+                        future = self.client.submit(self.fn, task, key=f"swarmnav-run-{tag}-{next(submitted)}",
+                                                    pure=False)
+                    except Exception:  # the client may give up on its scheduler between two submits
+                        _check_connected(self.client)
+                        raise
                     future.add_done_callback(lambda _: wake.set())
                     inflight[future] = task
                 wake.clear()

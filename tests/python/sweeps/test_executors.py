@@ -104,3 +104,25 @@ def test_dask_records_a_run_that_killed_its_workers():
 
     emitted = collect(DaskExecutor(Client({}), echo), TASKS)
     assert dict(emitted)["run-0"] == "error" and sorted(k for k, _ in emitted) == [t["key"] for t in TASKS]
+
+
+class ClosingClient(FakeClient):
+    """A client that gives up on its scheduler after ``good`` submissions: later submits raise,
+    as distributed's ClosedClientError does, and its status says it is closed."""
+
+    def __init__(self, good: int):
+        super().__init__({})
+        self.good, self.status = good, "running"
+
+    def submit(self, fn, task, key: str, pure: bool):
+        if len(self.submitted) >= self.good:
+            self.status = "closed"
+            raise RuntimeError("Client is closed. Can't send update-graph message.")
+        return super().submit(fn, task, key, pure)
+
+
+@pytest.mark.parametrize("good", [0, 2])
+def test_dask_a_client_closed_between_two_submits_is_our_one_line(good):
+    with pytest.raises(SweepAborted) as info:
+        collect(DaskExecutor(ClosingClient(good), echo), TASKS)
+    assert "lost the Dask scheduler" in str(info.value)
