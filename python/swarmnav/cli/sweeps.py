@@ -137,34 +137,52 @@ def _resume_hint(argv: list) -> str:
     return " ".join(shlex.quote(a) for a in ["swarmnav", *argv, *([] if "--resume" in argv else ["--resume"])])
 
 
-def cmd_sweep(args) -> int:
-    from ..sweeps import SweepAborted, SweepInterrupted, load_spec, run_sweep
+def _on_executor(args, argv: list, work, *, interrupted: str, stopped: str) -> tuple:
+    """Runs ``work(client, where)`` on the executor the arguments ask for (local worker processes
+    or a Dask cluster, closed afterwards). Ctrl-C and a failed executor become one line on stderr
+    that says how to continue (``interrupted`` and ``stopped``, with ``{exc}`` and ``{again}``, the
+    command with --resume) and their exit codes. Returns (exit code, what ``work`` returned or None)."""
+    from ..sweeps import SweepAborted, SweepInterrupted
 
-    from ..atomic import check_writable_dir
-
-    spec = load_spec(args.spec)
-    check_writable_dir(args.out)  # now, not after the runs
     client, where = _executor(args)
-    argv = ["sweep", args.spec, "--out", args.out] + _executor_argv(args)
-    runs = len(spec.scenarios) * len(spec.variants) * len(spec.seeds)
-    for values in spec.grid.values():
-        runs *= len(values)
-    if not args.quiet:
-        _say(f"sweep {spec.name}: {runs} runs {where}, into {args.out}")
+    again = _resume_hint(argv)
     try:
-        outcome = run_sweep(spec, args.out, workers=args.workers, client=client, resume=args.resume,
-                            progress=_progress(args), say=_say)
+        return EXIT_OK, work(client, where)
     except SweepInterrupted as exc:
-        _say(f"swarmnav: {exc}; finish with: {_resume_hint(argv)}")
-        return EXIT_INTERRUPTED
+        _say("swarmnav: " + interrupted.format(exc=exc, again=again))
+        return EXIT_INTERRUPTED, None
     except SweepAborted as exc:
-        _say(f"swarmnav: sweep stopped: {exc}; the finished rows are kept, finish with: {_resume_hint(argv)}")
-        return EXIT_FAILED
+        _say("swarmnav: " + stopped.format(exc=exc, again=again))
+        return EXIT_FAILED, None
     finally:
         if client is not None:
             from ..sweeps.dask_cluster import close_client
 
             close_client(client)  # without Dask's tracebacks when the scheduler is gone
+
+
+def cmd_sweep(args) -> int:
+    from ..sweeps import load_spec, run_sweep
+
+    from ..atomic import check_writable_dir
+
+    spec = load_spec(args.spec)
+    check_writable_dir(args.out)  # now, not after the runs
+    argv = ["sweep", args.spec, "--out", args.out] + _executor_argv(args)
+    runs = len(spec.scenarios) * len(spec.variants) * len(spec.seeds)
+    for values in spec.grid.values():
+        runs *= len(values)
+
+    def work(client, where):
+        if not args.quiet:
+            _say(f"sweep {spec.name}: {runs} runs {where}, into {args.out}")
+        return run_sweep(spec, args.out, workers=args.workers, client=client, resume=args.resume,
+                         progress=_progress(args), say=_say)
+
+    code, outcome = _on_executor(args, argv, work, interrupted="{exc}; finish with: {again}",
+                                 stopped="sweep stopped: {exc}; the finished rows are kept, finish with: {again}")
+    if outcome is None:
+        return code
     _report(outcome, list(spec.grid), args.out, args.quiet)
     return EXIT_OK
 
@@ -192,7 +210,6 @@ def _report(outcome, grid_keys, out, quiet: bool) -> None:
 
 def cmd_study(args) -> int:
     from ..sweeps import run_study
-    from ..sweeps import SweepAborted, SweepInterrupted
 
     if _is_robustness(args.spec):  # a study of noise levels (swarmnav.robustness), not a sweep spec
         from ..sweeps.robustness import run_robustness
@@ -202,24 +219,18 @@ def cmd_study(args) -> int:
         print(f"{done['runs']} runs; wrote " + ", ".join(str(p) for p in done["written"]))
         return EXIT_OK
 
-    client, where = _executor(args)
     argv = (["study", "--spec", args.spec, "--out", args.out] + (["--seeds", str(args.seeds)] if args.seeds else [])
             + (["--docs", args.docs] if args.docs != "docs" else []) + _executor_argv(args))
-    try:
-        study = run_study(args.spec, args.out, seeds=args.seeds, workers=args.workers, client=client,
-                          docs=args.docs, resume=args.resume, progress=_progress(args),
-                          say=None if args.quiet else _say, where=where)
-    except SweepInterrupted as exc:
-        _say(f"swarmnav: {exc}; finish with: {_resume_hint(argv)}")
-        return EXIT_INTERRUPTED
-    except SweepAborted as exc:
-        _say(f"swarmnav: study stopped: {exc}; finish with: {_resume_hint(argv)}")
-        return EXIT_FAILED
-    finally:
-        if client is not None:
-            from ..sweeps.dask_cluster import close_client
 
-            close_client(client)  # without Dask's tracebacks when the scheduler is gone
+    def work(client, where):
+        return run_study(args.spec, args.out, seeds=args.seeds, workers=args.workers, client=client,
+                         docs=args.docs, resume=args.resume, progress=_progress(args),
+                         say=None if args.quiet else _say, where=where)
+
+    code, study = _on_executor(args, argv, work, interrupted="{exc}; finish with: {again}",
+                               stopped="study stopped: {exc}; finish with: {again}")
+    if study is None:
+        return code
     _warn_engines(study.outcome)
     if not args.quiet:
         print(study.markdown, end="")

@@ -6,40 +6,30 @@ Exit codes as in the other commands: 0 done, 1 the executor failed (trials kept)
 from __future__ import annotations
 
 import json
-import shlex
-import sys
 
-from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
-from .sweeps import _add_executor, _executor, _executor_argv, _progress, _say, _seeds
+from .common import EXIT_OK
+from .sweeps import _add_executor, _executor_argv, _on_executor, _progress, _say, _seeds
 
 
 def cmd_tune(args) -> int:
-    from ..sweeps import SweepAborted, SweepInterrupted
     from ..tuning import load_tune_spec, tune
 
     spec = load_tune_spec(args.spec)
-    client, where = _executor(args)
     argv = (["tune", args.spec, "--out", args.out] + (["--trials", str(args.trials)] if args.trials else [])
             + (["--storage", args.storage] if args.storage else []) + _executor_argv(args))
-    again = " ".join(shlex.quote(a) for a in ["swarmnav", *argv, "--resume"])
-    if not args.quiet:
-        _say(f"tuning {spec.name}: {len(spec.parameters)} parameters, {args.trials or spec.trials} trials {where}, "
-             f"into {args.out}")
-    try:
-        outcome = tune(spec, args.out, resume=args.resume, trials=args.trials, client=client,
-                       workers=args.workers, storage=args.storage, progress=_progress(args),
-                       say=(lambda _: None) if args.quiet else _say)
-    except SweepInterrupted:
-        _say(f"swarmnav: interrupted; finished trials are kept, continue with: {again}")
-        return EXIT_INTERRUPTED
-    except SweepAborted as exc:
-        _say(f"swarmnav: tuning stopped: {exc}; finished trials are kept, continue with: {again}")
-        return EXIT_FAILED
-    finally:
-        if client is not None:
-            from ..sweeps.dask_cluster import close_client
 
-            close_client(client)  # without Dask's tracebacks when the scheduler is gone
+    def work(client, where):
+        if not args.quiet:
+            _say(f"tuning {spec.name}: {len(spec.parameters)} parameters, {args.trials or spec.trials} trials "
+                 f"{where}, into {args.out}")
+        return tune(spec, args.out, resume=args.resume, trials=args.trials, client=client, workers=args.workers,
+                    storage=args.storage, progress=_progress(args), say=(lambda _: None) if args.quiet else _say)
+
+    code, outcome = _on_executor(args, argv, work,
+                                 interrupted="interrupted; finished trials are kept, continue with: {again}",
+                                 stopped="tuning stopped: {exc}; finished trials are kept, continue with: {again}")
+    if outcome is None:
+        return code
     if not args.quiet:
         print(outcome.report, end="")
     print(f"best values: {json.dumps(outcome.best)}; {outcome.elapsed:.1f} s; wrote {args.out}/report.md, "
