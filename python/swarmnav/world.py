@@ -9,6 +9,7 @@ import numpy as np
 from ._engine import core
 from .scenario import DEFAULT_KIND, Scenario, ScenarioError
 from .scenario.engine_check import add_obstacles, scenario_error
+from .scenario.limits import MAX_THREADS
 from .scenario.robot_models import robot_models
 
 
@@ -62,7 +63,7 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
     from . import arguments
 
     scenario = arguments.scenario("swarmnav.build_world", scenario)
-    threads = arguments.integer("swarmnav.build_world", "threads", threads, lo=0, hi=1024, none=True)
+    threads = arguments.integer("swarmnav.build_world", "threads", threads, lo=0, hi=MAX_THREADS, none=True)
     introspection = bool(arguments.flag("swarmnav.build_world", "introspection", introspection))
     w = scenario.world
     nthreads = threads if threads is not None else (w.threads or 0)

@@ -31,7 +31,6 @@ from . import geometry, traps
 from .controller import DEFAULT_KIND, PYTHON_KIND, controller_kinds
 from .errors import ScenarioError, format_path
 from .limits import (
-    BYTES_PER_ROBOT_FRAME,
     COORDINATE_LIMIT,
     INT_LIMIT,
     MAX_STEPS,
@@ -45,7 +44,6 @@ from .schema import OBSTACLE_KINDS, ROBOT_KEYS, RobotTable, Scenario
 from .strict_yaml import StrictLoader, yaml_error_reason
 
 __all__ = [
-    "BYTES_PER_ROBOT_FRAME",
     "COORDINATE_LIMIT",
     "DEFAULT_KIND",
     "INT_LIMIT",

@@ -12,5 +12,3 @@ MAX_STEPS = 2**31 - 1
 MAX_THREADS = 1024
 #: Shapes closer than this (m) touch rather than overlap (absorbs rounding in layouts).
 OVERLAP_TOLERANCE = 1e-9
-#: Bytes per robot per recorded frame: position and velocity, 2 x float64 each.
-BYTES_PER_ROBOT_FRAME = 2 * 8 * 2
