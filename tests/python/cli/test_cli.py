@@ -51,9 +51,10 @@ def test_params_lists_the_engine_table(capsys):
 def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_path):
     """SIGINT once the run is stepping (its progress bar, on a pseudo-terminal, shows steps done),
     then the stop is measured from the signal in CPU time, which a loaded host does not stretch:
-    the engine stops within 50 ms, so what remains is saving the partial run and exiting. A run
-    that went on stepping for a second after the signal would use two more CPU seconds (two
-    threads); the wall clock only guards against a hang (30 s)."""
+    the engine stops within 50 ms, so what remains is saving the partial run and exiting (1.1-1.3
+    CPU-s on a quiet host; 1.5 was too tight and failed once in a full suite run). A run that went
+    on stepping for a second after the signal would use two more CPU seconds (two threads) and
+    pass 3; the wall clock only guards against a hang (30 s)."""
     scenario = tmp_path / "long.yaml"
     scenario.write_text(LONG_RUN)
     out = tmp_path / "out"
@@ -74,7 +75,7 @@ def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_pat
     stderr = term.text()
     after = cpu - at_signal
     assert code == 130, stderr
-    assert after < 1.5, f"{after:.2f} CPU seconds from SIGINT to exit (a run that went on stepping?)"
+    assert after < 3.0, f"{after:.2f} CPU seconds from SIGINT to exit (a run that went on stepping?)"
     assert "Traceback" not in stderr
     assert "interrupted: partial run written to" in stderr
     assert stderr.rstrip().endswith("swarmnav: interrupted")
