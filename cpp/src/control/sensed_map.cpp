@@ -56,11 +56,29 @@ bool SensedMap::segmentOpen(const Vec2& a, const Vec2& b) const {
   // Samples every quarter cell, so the segment cannot slip between two closed cells. A closed
   // stretch at the very start (within two cells of a, no wall cell but a's own) is allowed: the
   // robot may stand next to a wall, and may leave it, but not look through it.
+  if (cells_ == 0) return true;
   const double length = (b - a).norm();
   const int n = std::max(1, static_cast<int>(std::ceil(length / (0.25 * cell_))));
+  // Only the samples inside the known cells' box can meet a closed cell; the ones before it are
+  // unseen (free), which ends a start in a closed zone. Clipped with a cell to spare either way.
+  double t0 = 0.0, t1 = 1.0;
+  const double lo[2] = {(lo_x_ - 1) * cell_, (lo_y_ - 1) * cell_}, hi[2] = {(hi_x_ + 2) * cell_, (hi_y_ + 2) * cell_};
+  for (int axis = 0; axis < 2; ++axis) {
+    const double from = a[axis], delta = b[axis] - a[axis];
+    if (std::abs(delta) < 1e-300) {
+      if (from < lo[axis] || from > hi[axis]) return true;
+      continue;
+    }
+    double u = (lo[axis] - from) / delta, v = (hi[axis] - from) / delta;
+    if (u > v) std::swap(u, v);
+    t0 = std::max(t0, u), t1 = std::min(t1, v);
+  }
+  if (t0 > t1) return true;
+  const int k0 = std::max(0, static_cast<int>(std::floor(t0 * n)) - 1);
+  const int k1 = std::min(n, static_cast<int>(std::ceil(t1 * n)) + 1);
   int last_x = 1 << 30, last_y = 0;
-  bool leaving = true;
-  for (int k = 0; k <= n; ++k) {
+  bool leaving = k0 == 0;
+  for (int k = k0; k <= k1; ++k) {
     const double t = static_cast<double>(k) / n;
     const Vec2 p = a + (b - a) * t;
     const int x = cellOf(p.x()), y = cellOf(p.y());

@@ -56,7 +56,10 @@ class SensedMap {
     k ^= k >> 33;
     return k;
   }
-  std::uint8_t levelAt(int x, int y) const { return keys_.empty() ? 0 : levels_[slotOf(key(x, y))]; }
+  std::uint8_t levelAt(int x, int y) const {
+    if (x < lo_x_ || x > hi_x_ || y < lo_y_ || y > hi_y_) return 0;  // also when nothing is known
+    return levels_[slotOf(key(x, y))];
+  }
   void raise(int x, int y, std::uint8_t to);
   void grow();
 
