@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <queue>
-#include <tuple>
 
 namespace swarmnav {
 
@@ -94,9 +92,56 @@ bool SensedMap::segmentOpen(const Vec2& a, const Vec2& b) const {
   return true;
 }
 
+namespace {
+
+// Step costs in whole units, straight 70 and diagonal 99 (99/70 is √2 to 0.005 %): ways of equal
+// cost then cost exactly the same, ties break by the rule below and not by float rounding, and no
+// cell is expanded twice (in floats, one 1-ulp-cheaper way to a cell re-expanded everything behind
+// it: a plan across a 2,000 × 120 box expanded each cell about five times).
+constexpr std::uint32_t kStraight = 70, kDiagonal = 99;
+
+struct Node {
+  std::uint32_t f, g;
+  std::int32_t cell;
+};
+// The heap's order: lower f first; on equal f the deeper node (higher g), then the lower cell.
+bool after(const Node& a, const Node& b) {
+  if (a.f != b.f) return a.f > b.f;
+  if (a.g != b.g) return a.g < b.g;
+  return a.cell > b.cell;
+}
+
+// One thread's search scratch, kept between plans. A cell's entries belong to the current plan
+// only when its stamp is the plan's, so a plan touches the cells it searches, not the whole box.
+struct PlanScratch {
+  std::vector<std::uint32_t> level_stamp, seen_stamp, g;
+  std::vector<std::int32_t> parent;
+  std::vector<std::uint8_t> level;
+  std::vector<Node> open;
+  std::uint32_t stamp = 0;
+
+  void begin(std::size_t cells) {
+    if (level.size() < cells) {
+      level_stamp.resize(cells, 0), seen_stamp.resize(cells, 0), g.resize(cells), parent.resize(cells);
+      level.resize(cells);
+    }
+    if (++stamp == 0) {  // wrapped round: forget every old stamp
+      std::fill(level_stamp.begin(), level_stamp.end(), 0u);
+      std::fill(seen_stamp.begin(), seen_stamp.end(), 0u);
+      stamp = 1;
+    }
+    open.clear();
+  }
+  std::uint8_t levelOf(std::size_t i) const { return level_stamp[i] == stamp ? level[i] : 0; }
+  bool seen(std::size_t i) const { return seen_stamp[i] == stamp; }
+};
+
+}  // namespace
+
 bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, double margin,
-                     std::vector<Vec2>& path) const {
+                     std::vector<Vec2>& path, long* expanded) const {
   path.clear();
+  if (expanded) *expanded = 0;
   const int m = static_cast<int>(std::ceil(margin / cell_));
   const int sx = cellOf(from.x()), sy = cellOf(from.y());
   const int gx = cellOf(goal.x()), gy = cellOf(goal.y());
@@ -105,63 +150,76 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   lx -= m, ly -= m, hx += m, hy += m;
   const int w = hx - lx + 1, h = hy - ly + 1;
   const long cells = static_cast<long>(w) * h;
-  if (cells > 1'000'000) return false;  // a map this large is not searched (9 MB of scratch)
+  if (cells > 1'000'000) return false;  // a map this large is not searched (17 MB of scratch)
 
-  thread_local std::vector<std::uint8_t> grid;
-  thread_local std::vector<float> g;
-  thread_local std::vector<int> parent;
-  grid.assign(cells, 0);
-  g.assign(cells, INFINITY);
-  parent.assign(cells, -1);
-  // Rasterise the known cells into the box (order-independent: each cell gets its own level).
-  for (std::size_t s = 0; s < keys_.size(); ++s) {
-    if (levels_[s] == 0) continue;
-    const int x = keyX(keys_[s]), y = keyY(keys_[s]);
-    if (x >= lx && x <= hx && y >= ly && y <= hy) grid[(y - ly) * w + (x - lx)] = levels_[s];
+  thread_local PlanScratch s;
+  s.begin(static_cast<std::size_t>(cells));
+  // The known cells into the box (order-independent: each cell gets its own level).
+  for (std::size_t k = 0; k < keys_.size(); ++k) {
+    if (levels_[k] == 0) continue;
+    const int x = keyX(keys_[k]), y = keyY(keys_[k]);
+    if (x < lx || x > hx || y < ly || y > hy) continue;
+    const std::size_t i = static_cast<std::size_t>(y - ly) * w + (x - lx);
+    s.level[i] = levels_[k], s.level_stamp[i] = s.stamp;
   }
   const auto centre = [&](int i) { return Vec2((lx + i % w + 0.5) * cell_, (ly + i / w + 0.5) * cell_); };
   const double reach = std::max(goal_radius * 0.6, 0.5 * cell_);
-  const auto heuristic = [&](int i) {
+  // Octile distance to the goal less the goal disc's reach (an octile way is at most 8.24 % longer
+  // than a straight one): never more than the cost left, and whole, so consistent.
+  const double slack = 1.0824 * reach / cell_;
+  const auto heuristic = [&](int i) -> std::uint32_t {
     const Vec2 c = centre(i);
     const double dx = std::abs(c.x() - goal.x()) / cell_, dy = std::abs(c.y() - goal.y()) / cell_;
-    const double octile = std::max(dx, dy) + (std::sqrt(2.0) - 1) * std::min(dx, dy);
-    return std::max(0.0, octile - reach / cell_ - 1.0);
+    const double lo = std::min(dx, dy), hi = std::max(dx, dy);
+    const double cost = kStraight * (hi - lo - slack) + kDiagonal * lo;
+    return cost > 0 ? static_cast<std::uint32_t>(cost) : 0u;
   };
-  using Node = std::tuple<float, float, int>;  // f, −g (deeper first on ties), index: deterministic order
-  std::priority_queue<Node, std::vector<Node>, std::greater<Node>> open;
+  const auto push = [&](std::uint32_t g, int i) {
+    s.open.push_back({g + heuristic(i), g, i});
+    std::push_heap(s.open.begin(), s.open.end(), after);
+  };
   const int start = (sy - ly) * w + (sx - lx);
-  g[start] = 0;
-  open.emplace(static_cast<float>(heuristic(start)), 0.0f, start);
+  s.seen_stamp[start] = s.stamp, s.g[start] = 0, s.parent[start] = -1;
+  push(0, start);
+  const auto inGoal = [&](int i) { return (centre(i) - goal).norm() <= reach; };
   static const int DX[8] = {1, -1, 0, 0, 1, 1, -1, -1}, DY[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  int found = -1;
-  while (!open.empty()) {
-    const auto [f, neg_g, i] = open.top();
-    open.pop();
-    if (-neg_g > g[i]) continue;
-    if ((centre(i) - goal).norm() <= reach) {
-      found = i;
-      break;
-    }
+  // The search ends when it reaches a goal cell, not when it takes one off the heap: the goal disc
+  // lies below the heuristic's reach, so a goal cell's f is a little above the f that the cells
+  // on the way share, and waiting for it would expand every one of them first (the band between
+  // the straight and the diagonal way, 140,000 cells on a 2,000-cell way).
+  int found = inGoal(start) ? start : -1;
+  while (found < 0 && !s.open.empty()) {
+    std::pop_heap(s.open.begin(), s.open.end(), after);
+    const Node top = s.open.back();
+    s.open.pop_back();
+    const int i = top.cell;
+    if (top.g > s.g[i]) continue;  // a way to it that was cheaper came first
+    if (expanded) ++*expanded;
     const int x = i % w, y = i / w;
+    const std::uint8_t here = s.levelOf(i);
     for (int k = 0; k < 8; ++k) {
       const int nx = x + DX[k], ny = y + DY[k];
       if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
       const int j = ny * w + nx;
+      const std::uint8_t there = s.levelOf(j);
       // Closed cells are passable only while leaving the closed zone the robot stands in.
-      const bool leaving = grid[i] >= kClosed && grid[j] < kWall;
-      if (grid[j] >= kClosed && !leaving) continue;
-      if (k >= 4 && (grid[y * w + nx] >= kWall || grid[ny * w + x] >= kWall)) continue;  // no corner cutting
-      const float step = (k >= 4 ? 1.41421356f : 1.0f) * (grid[j] == kNear ? 3.0f : grid[j] >= kClosed ? 6.0f : 1.0f);
-      const float ng = g[i] + step;
-      if (ng < g[j]) {
-        g[j] = ng;
-        parent[j] = i;
-        open.emplace(static_cast<float>(ng + heuristic(j)), -ng, j);
+      const bool leaving = here >= kClosed && there < kWall;
+      if (there >= kClosed && !leaving) continue;
+      if (k >= 4 && (s.levelOf(y * w + nx) >= kWall || s.levelOf(ny * w + x) >= kWall)) continue;  // no corner cutting
+      const std::uint32_t step = (k >= 4 ? kDiagonal : kStraight) * (there == kNear ? 3u : there >= kClosed ? 6u : 1u);
+      const std::uint32_t ng = top.g + step;
+      if (!s.seen(j) || ng < s.g[j]) {
+        s.seen_stamp[j] = s.stamp, s.g[j] = ng, s.parent[j] = i;
+        if (inGoal(j)) {
+          found = j;
+          break;
+        }
+        push(ng, j);
       }
     }
   }
   if (found < 0) return false;
-  for (int i = found; i >= 0; i = parent[i]) path.push_back(centre(i));
+  for (int i = found; i >= 0; i = s.parent[i]) path.push_back(centre(i));
   std::reverse(path.begin(), path.end());
   path.front() = from;
   path.push_back(goal);

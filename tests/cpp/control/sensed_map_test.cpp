@@ -50,6 +50,39 @@ TEST(SensedMap, TheWayGoesRoundAKnownWallAndIsNoLongerThanTheShortestDetour) {
   for (const Vec2& p : path) EXPECT_LT(m.level(p), SensedMap::kClosed);
 }
 
+TEST(SensedMap, AFarGoalIsPlannedAlongTheWayNotOverTheWholeBox) {
+  // A wall across the start, the goal 1 km off and 30 m aside: the box is ~2,040 × ~100 cells.
+  // Ways of equal cost tie exactly, so the search follows the way (~2,000 cells) instead of
+  // expanding the band of equal-cost cells between the straight and the diagonal way (~120,000).
+  SensedMap m(0.5);
+  for (double y = -3; y <= 3; y += 0.2) m.addHit(Vec2(5.05, y));
+  std::vector<Vec2> path;
+  long expanded = 0;
+  const Vec2 from(0.25, 0.25), goal(1000.25, 30.25);
+  ASSERT_TRUE(m.plan(from, goal, 2.0, 10.0, path, &expanded));
+  // No shorter than the straight line less the goal disc's reach (0.6 × 2 m), no longer than the
+  // octile way round the wall's end (≤ 8.24 % over straight) plus the detour of the first test.
+  const double straight = (goal - from).norm();
+  EXPECT_GE(pathLength(path), straight - 1.2 - 1e-9);
+  EXPECT_LE(pathLength(path), 1.0824 * straight + 2 * std::hypot(5.0, 4.0));
+  EXPECT_LT(expanded, 10 * 2000);
+  for (std::size_t k = 1; k + 1 < path.size(); ++k) EXPECT_LT(m.level(path[k]), SensedMap::kClosed);
+}
+
+TEST(SensedMap, APlanDependsOnTheMapAloneNotOnThePlansBefore) {
+  // The search scratch is kept between plans (per thread): a plan after other plans on other maps
+  // gives the same way as the same plan done first.
+  SensedMap a(0.5), b(0.5);
+  for (double y = -3; y <= 3; y += 0.2) a.addHit(Vec2(5.05, y));
+  for (double x = -4; x <= 4; x += 0.2) b.addHit(Vec2(x, 3.05));
+  std::vector<Vec2> first, other, again;
+  ASSERT_TRUE(a.plan(Vec2(0.25, 0.25), Vec2(10.25, 0.25), 1.0, 5.0, first));
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(b.plan(Vec2(0.25, 0.25), Vec2(0.25, 8.25), 1.0, 5.0, other));
+  ASSERT_TRUE(a.plan(Vec2(0.25, 0.25), Vec2(10.25, 0.25), 1.0, 5.0, again));
+  ASSERT_EQ(first.size(), again.size());
+  for (std::size_t k = 0; k < first.size(); ++k) EXPECT_EQ(first[k], again[k]);
+}
+
 TEST(SensedMap, AGoalInsideAClosedRingHasNoWay) {
   SensedMap m(0.5);
   for (int k = 0; k < 360; ++k) {

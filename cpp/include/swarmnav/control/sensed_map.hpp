@@ -32,8 +32,12 @@ class SensedMap {
   /// Shortest path of cell centres from `from` into the disc (goal, goal_radius), over the cells
   /// that are not closed, unseen cells free, searched inside the box around the known cells, `from`
   /// and `goal` grown by `margin` metres. The start cell may be closed (a robot next to a wall).
+  /// Steps cost 70 straight and 99 diagonal (×3 next to a wall, ×6 in a closed cell); ties go to
+  /// the deeper cell, then the lower index, so a plan depends on the map alone.
+  /// @param expanded when given, set to the number of cells the search expanded
   /// @return false when the known map leaves no way (then `path` is empty).
-  bool plan(const Vec2& from, const Vec2& goal, double goal_radius, double margin, std::vector<Vec2>& path) const;
+  bool plan(const Vec2& from, const Vec2& goal, double goal_radius, double margin, std::vector<Vec2>& path,
+            long* expanded = nullptr) const;
 
  private:
   int cellOf(double v) const { return static_cast<int>(std::floor(v / cell_)); }
