@@ -7,15 +7,15 @@ namespace swarmnav {
 
 void SensedMap::grow() {
   std::vector<std::uint64_t> keys = std::move(keys_);
-  std::vector<std::uint8_t> levels = std::move(levels_);
+  std::vector<std::uint8_t> slots = std::move(slots_);
   const std::size_t size = keys.empty() ? 32 : 2 * keys.size();
   keys_.assign(size, 0);
-  levels_.assign(size, 0);
+  slots_.assign(size, 0);
   for (std::size_t i = 0; i < keys.size(); ++i)
-    if (levels[i] != 0) {
+    if (slots[i] != 0) {
       const std::size_t j = slotOf(keys[i]);
       keys_[j] = keys[i];
-      levels_[j] = levels[i];
+      slots_[j] = slots[i];
     }
 }
 
@@ -23,12 +23,13 @@ void SensedMap::raise(int x, int y, std::uint8_t to) {
   const std::uint64_t k = key(x, y);
   if (keys_.empty()) grow();
   std::size_t i = slotOf(k);
-  if (levels_[i] == 0) {  // a new cell
+  if (slots_[i] == 0) {  // a new cell
     if (4 * (static_cast<std::size_t>(cells_) + 1) > 3 * keys_.size()) grow(), i = slotOf(k);
     keys_[i] = k;
+    slots_[i] = tagOf(mix(k));
     ++cells_;
   }
-  levels_[i] = std::max(levels_[i], to);  // to >= kNear: the slot is taken
+  slots_[i] = static_cast<std::uint8_t>((slots_[i] & kTagMask) | std::max(levelOfSlot(slots_[i]), to));  // to >= kNear
   if (hi_x_ < lo_x_) {
     lo_x_ = hi_x_ = x;
     lo_y_ = hi_y_ = y;
@@ -156,11 +157,11 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   s.begin(static_cast<std::size_t>(cells));
   // The known cells into the box (order-independent: each cell gets its own level).
   for (std::size_t k = 0; k < keys_.size(); ++k) {
-    if (levels_[k] == 0) continue;
+    if (slots_[k] == 0) continue;
     const int x = keyX(keys_[k]), y = keyY(keys_[k]);
     if (x < lx || x > hx || y < ly || y > hy) continue;
     const std::size_t i = static_cast<std::size_t>(y - ly) * w + (x - lx);
-    s.level[i] = levels_[k], s.level_stamp[i] = s.stamp;
+    s.level[i] = levelOfSlot(slots_[k]), s.level_stamp[i] = s.stamp;
   }
   const auto centre = [&](int i) { return Vec2((lx + i % w + 0.5) * cell_, (ly + i / w + 0.5) * cell_); };
   const double reach = std::max(goal_radius * 0.6, 0.5 * cell_);

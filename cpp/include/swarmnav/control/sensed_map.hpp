@@ -48,12 +48,19 @@ class SensedMap {
   static int keyX(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32)); }
   static int keyY(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffu)); }
   /// Slot of the table where key k is, or the empty slot where it would go (table not empty).
+  /// A slot's byte holds its level and 6 bits of its key's hash: the probe reads a key only when
+  /// those match (each key read is a cache miss of its own).
   std::size_t slotOf(std::uint64_t k) const {
     const std::size_t mask = keys_.size() - 1;
-    std::size_t i = static_cast<std::size_t>(mix(k)) & mask;
-    while (levels_[i] != 0 && keys_[i] != k) i = (i + 1) & mask;
+    const std::uint64_t h = mix(k);
+    const std::uint8_t tag = tagOf(h);
+    std::size_t i = static_cast<std::size_t>(h) & mask;
+    while (slots_[i] != 0 && ((slots_[i] & kTagMask) != tag || keys_[i] != k)) i = (i + 1) & mask;
     return i;
   }
+  static constexpr std::uint8_t kLevelMask = 3, kTagMask = 0xfc;
+  static std::uint8_t tagOf(std::uint64_t h) { return static_cast<std::uint8_t>(h >> 56) & kTagMask; }
+  static std::uint8_t levelOfSlot(std::uint8_t slot) { return slot & kLevelMask; }
   static std::uint64_t mix(std::uint64_t k) {  // murmur3's finaliser: neighbouring cells spread out
     k ^= k >> 33;
     k *= 0xff51afd7ed558ccdull;
@@ -62,7 +69,7 @@ class SensedMap {
   }
   std::uint8_t levelAt(int x, int y) const {
     if (x < lo_x_ || x > hi_x_ || y < lo_y_ || y > hi_y_) return 0;  // also when nothing is known
-    return levels_[slotOf(key(x, y))];
+    return levelOfSlot(slots_[slotOf(key(x, y))]);
   }
   void raise(int x, int y, std::uint8_t to);
   void grow();
@@ -70,10 +77,11 @@ class SensedMap {
   double cell_;
   // The known cells, an open-addressing table with linear probing (a robot's map is small and
   // there are many robots: 9 bytes a slot, at most 3/4 full, instead of a heap node per cell).
-  // Level 0 marks an empty slot (every known cell has a level of at least kNear). Only looked
-  // up, and iterated where the order does not matter.
+  // A slot's byte is its cell's level (low 2 bits) and its hash tag; 0 marks an empty slot (every
+  // known cell has a level of at least kNear). Only looked up, and iterated where the order does
+  // not matter.
   std::vector<std::uint64_t> keys_;
-  std::vector<std::uint8_t> levels_;
+  std::vector<std::uint8_t> slots_;
   int cells_ = 0;
   int walls_ = 0;
   int lo_x_ = 0, lo_y_ = 0, hi_x_ = -1, hi_y_ = -1;  // bounds of the known cells
