@@ -4,6 +4,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import functools
+import gc
 import hashlib
 import os
 import re
@@ -100,13 +101,42 @@ def error_text(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}{at}"
 
 
+#: Set by the sweep (through ``worker_init``) when it stops: a batch starts no further run.
+_halt = None
+
+
+def run_batch(fn, tasks: list) -> list:
+    """``fn`` of each task in turn, in the worker; the results of those run. Stops before the next
+    run once the sweep is stopping, and after a run that raised (that run and the rest are not in
+    the results: the sweep gives them to a worker again, where the error then ends the sweep)."""
+    results: list = []
+    for task in tasks:
+        if _halt is not None and _halt.is_set():
+            break
+        try:
+            results.append(fn(task))
+        except Exception:
+            if not results:
+                raise
+            break
+    return results
+
+
 def crashed(task: dict, why: str) -> dict:
     return {"key": task["key"], "status": "error", "message": why, "worker": "", "engine": "", "task_time": None}
 
 
-def worker_init(sweep_pid: int | None = None) -> None:
+def worker_init(sweep_pid: int | None = None, halt=None) -> None:
+    global _halt
+    _halt = halt
+    # What the worker starts with (the sweep's whole heap, when forked) stays: the collector then
+    # leaves it out of every full collection, which would otherwise walk it every few runs.
+    gc.freeze()
     # Ctrl-C in a terminal reaches the whole process group; only the parent decides what to do.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # A forked worker has the sweep's own SIGTERM handler (it only sets a flag): the pool ends
+    # its workers with SIGTERM.
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if sweep_pid is not None:
         follow_parent(sweep_pid)
 

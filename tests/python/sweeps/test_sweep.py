@@ -142,13 +142,28 @@ def test_a_run_that_kills_its_worker_is_recorded_and_the_rest_go_on(tmp_path):
 
 
 def test_workers_that_cannot_start_abort_the_sweep_without_blaming_runs(tmp_path):
-    # Spawned and forkserver workers re-import the main script: from standard input they cannot.
-    script = (f"import json\nfrom swarmnav.sweeps import sweep\n"
+    # With another thread running, the workers come from a forkserver, and forkserver workers
+    # re-import the main script: from standard input they cannot.
+    script = (f"import json, threading\nfrom swarmnav.sweeps import sweep\n"
+              f"threading.Thread(target=threading.Event().wait, daemon=True).start()\n"
               f"sweep(json.loads({json.dumps(spec_doc())!r}), out={str(tmp_path / 'out')!r}, workers=2)\n")
     r = subprocess.run([sys.executable, "-"], input=script, env=env(), capture_output=True, text=True, timeout=120)
     assert r.returncode == 1 and "SweepAborted: cannot start worker processes" in r.stderr
     assert "standard input" in r.stderr
     assert journal_lines(tmp_path / "out") == []  # no run was recorded as an error
+
+
+def test_a_single_threaded_script_from_standard_input_forks_its_workers(tmp_path):
+    # Forked workers are copies of the sweep's process: they need not import the main script.
+    script = (f"import json, os\nfrom swarmnav.sweeps import sweep\n"
+              f"df = sweep(json.loads({json.dumps(spec_doc())!r}), out={str(tmp_path / 'out')!r}, workers=2)\n"
+              f"print(sorted(df['status']), os.getpid())\n")
+    r = subprocess.run([sys.executable, "-"], input=script, env=env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    statuses, pid = r.stdout.rsplit(" ", 1)
+    assert statuses == "['ok', 'ok']"
+    rows = journal_lines(tmp_path / "out")
+    assert len(rows) == 2 and all(not row["worker"].endswith(f":{pid.strip()}") for row in rows)  # not in the parent
 
 
 # --- journal, interrupt, resume ---------------------------------------------------------------

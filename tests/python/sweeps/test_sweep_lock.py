@@ -1,5 +1,5 @@
 """Two sweeps into one --out at once: the second is refused (one line) and the first goes on;
-after kill -9 of a sweep, its worker processes (and the forkserver) end within seconds."""
+after kill -9 of a sweep, its worker processes (and a forkserver, if any) end within seconds."""
 from __future__ import annotations
 
 import os
@@ -53,8 +53,9 @@ def test_workers_end_when_the_sweep_is_killed(tmp_path):
     sweep = _start(spec, out, 2)
     kids: set = set()
     try:
-        kids = _wait(lambda: (lambda d: d if len(d) >= 3 else None)(_descendants(sweep.pid)), 180,
-                     "the forkserver and two workers")
+        # Two workers (forked from the sweep; a forkserver beside them when the sweep had threads).
+        kids = _wait(lambda: (lambda d: d if len(d) >= 2 else None)(_descendants(sweep.pid)), 180,
+                     "two workers")
         time.sleep(1.0)
         kids = _descendants(sweep.pid) | kids
         sweep.send_signal(signal.SIGKILL)  # the sweep only: its workers must notice by themselves
