@@ -24,6 +24,9 @@ the W workers; they add up to E - S / W exactly):
   next task coming, anything the worker does between tasks);
 - tail: after its last run until E ends (the other worker's last run, the tables).
 
+The runs' CPU seconds (their task function's, in the workers) beside their wall time: on a busy
+host the difference is the time the runs waited for a core, which inflates the engine time too.
+
 Beside them, the CPU seconds of the sweep's own process during the call (journal, progress, the
 tables and their imports): on a host with as many cores as workers it takes them from the runs.
 
@@ -47,15 +50,21 @@ import time
 STAMPS = "SWEEP_OVERHEAD_STAMPS"
 
 
+_stamps: dict = {}  # pid -> the open stamp file's descriptor (one open per worker, not per run)
+
+
 def timed_run(task: dict) -> dict:
     """``run_task`` with its start and end on the host's monotonic clock, one line per run."""
     from swarmnav.sweeps.task import run_task
 
-    t0 = time.monotonic()
+    c0, t0 = time.process_time(), time.monotonic()
     result = run_task(task)
-    t1 = time.monotonic()
-    with open(os.path.join(os.environ[STAMPS], f"{os.getpid()}.txt"), "a") as f:
-        f.write(f"{t0!r} {t1!r} {result.get('wall_time') or 0.0!r}\n")
+    t1, c1 = time.monotonic(), time.process_time()
+    fd = _stamps.get(os.getpid())
+    if fd is None:
+        fd = _stamps[os.getpid()] = os.open(os.path.join(os.environ[STAMPS], f"{os.getpid()}.txt"),
+                                             os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+    os.write(fd, f"{t0!r} {t1!r} {result.get('wall_time') or 0.0!r} {c1 - c0!r}\n".encode())
     return result
 
 
@@ -94,7 +103,8 @@ def measure(spec: str, workers: int, plain: bool) -> dict:
     if lanes:
         start = marks["run"]
         first = [lane[0][0] - start for lane in lanes] + [E] * (W - len(lanes))  # a worker that ran nothing
-        inworker = sum(t1 - t0 - wall for lane in lanes for t0, t1, wall in lane)
+        inworker = sum(t1 - t0 - wall for lane in lanes for t0, t1, wall, _ in lane)
+        out["run_cpu"] = sum(cpu for lane in lanes for *_, cpu in lane)
         each = sorted(b[0] - a[1] for lane in lanes for a, b in zip(lane, lane[1:]))
         gaps = sum(each)
         tail = sum(start + E - lane[-1][1] for lane in lanes)
@@ -114,6 +124,7 @@ def show(label: str, m: dict) -> str:
                           (("pool start", "pool_start"), ("in-worker", "inworker"), ("gaps", "gaps"), ("tail", "tail")))
         text += (f"\n{' ' * len(label)}  {parts}; per run: in-worker {m['inworker_ms_per_run']:.2f} ms, "
                  f"gap {m['gap_ms_per_run']:.2f} ms (median {m['gap_ms_median']:.2f}, p90 {m['gap_ms_p90']:.2f}); "
+                 f"the runs' CPU {m['run_cpu']:.2f} s (their wall {m['engine'] + m['inworker'] * m['workers']:.2f} s); "
                  f"the sweep's own process {m['parent_cpu']:.2f} CPU-s; load {m['load']:.2f}")
     return text
 

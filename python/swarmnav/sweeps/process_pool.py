@@ -155,7 +155,7 @@ class BatchSizes:
     never more than a share of what is left, so that the workers finish together. The rows and
     the journal stay one per run; a batch is only how the runs travel."""
 
-    BATCH_SECONDS = 0.25
+    BATCH_SECONDS = 0.5
     MOST = 32
 
     def __init__(self, workers: int):

@@ -3,7 +3,8 @@ the batching, a stop that lets a batch end after its current run, resume after s
 the start method chosen by the threads the sweep's process runs."""
 from __future__ import annotations
 
-import signal
+import subprocess
+import sys
 import threading
 
 import pandas as pd
@@ -12,7 +13,7 @@ import pytest
 from swarmnav.sweeps import Stop, SweepInterrupted, run_sweep, sweep
 from swarmnav.sweeps import process_pool, task as task_module
 from swarmnav.sweeps.process_pool import BatchSizes, ProcessPoolExecutor
-from support.sweep_specs import comparable, journal_lines, spec_doc
+from support.sweep_specs import comparable, env, journal_lines, spec_doc
 
 
 # --- how many runs travel together --------------------------------------------------------------
@@ -151,20 +152,27 @@ def _slow_echo(task):
 # --- the start method -----------------------------------------------------------------------------
 
 
-def _sigterm_handler_is_default(_):
+FORKED = """
+import signal, threading
+from swarmnav.sweeps import Stop, process_pool
+
+def sigterm_is_default(_):
     return signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+
+assert threading.active_count() == 1
+print(process_pool._pool_context().get_start_method())
+with Stop(lambda _: None):  # the sweep's own SIGTERM handler is in place when the workers fork
+    pool, _ = process_pool._new_pool(1)
+    print(pool.submit(sigterm_is_default, None).result(timeout=60))
+    pool.shutdown()
+"""
 
 
 def test_workers_fork_from_a_single_threaded_sweep_and_die_on_sigterm():
-    if threading.active_count() != 1:
-        pytest.skip("another test left a thread running in this process")
-    assert process_pool._pool_context().get_start_method() == "fork"
-    with Stop(lambda _: None):  # the sweep's own SIGTERM handler is in place when the workers fork
-        pool, _ = process_pool._new_pool(1)
-        try:
-            assert pool.submit(_sigterm_handler_is_default, None).result(timeout=60) is True
-        finally:
-            pool.shutdown()
+    # In a fresh interpreter: this one may run threads other tests left.
+    r = subprocess.run([sys.executable, "-c", FORKED], env=env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["fork", "True"]
 
 
 def test_a_process_with_another_thread_starts_its_workers_from_a_forkserver():
