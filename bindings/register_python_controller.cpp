@@ -200,7 +200,12 @@ void register_python_controller(py::module_& m) {
       m, "PythonController", "Runs a Python decide(batch) once per step for every robot (see swarmnav.python_controller).")
       .def(py::init<py::object, int, std::string>(), py::arg("caller"), py::arg("memory_size") = 0,
            py::arg("name") = "python controller")
-      .def_property_readonly("batch", &PythonController::batch, "The batch of the last call.");
+      .def_property_readonly("batch", &PythonController::batch, "The batch of the last call.")
+      .def("term_names", [](const PythonController& c) {
+        py::list names;
+        for (const auto& t : c.terms()) names.append(t.name);
+        return names;
+      }, "The force terms its decisions carry (none: it reports the force alone).");
 
   // World.set_python_controller and World.sense_batch live here, with the type they take (World
   // is registered first). Both take the world's lock as every World method does, waiting for it

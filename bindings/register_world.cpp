@@ -12,6 +12,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "engine/errors.hpp"
 #include "engine/shared_world.hpp"
 #include "engine/world.hpp"
 
@@ -145,6 +146,17 @@ bool setModelValue(RobotDef& r, const std::string& key, double v) {
 }  // namespace
 
 void register_world(py::module_& m) {
+  m.def("recording_frame_bytes",
+        [](int terms, bool introspection, bool headings, bool record_velocities) {
+          if (terms < 0) throw std::invalid_argument("recording_frame_bytes: terms must be >= 0");
+          const FrameBytes b = recordingFrameBytes(false, record_velocities, headings, introspection,
+                                                   static_cast<std::size_t>(terms));
+          return py::make_tuple(b.per_robot, b.per_frame);
+        },
+        py::arg("terms"), py::arg("introspection") = false, py::arg("headings") = false,
+        py::arg("record_velocities") = true,
+        "(bytes per robot, bytes besides the robots) in one recorded frame, as World.recording_bytes counts "
+        "them: terms is the size of the controller's term table, headings whether some robot is a unicycle.");
   py::class_<SharedWorld>(m, "World", "The simulated world (robots, obstacles, the synchronous step).")
       .def(py::init([](double dt, int threads, int record_every, bool record_velocities, bool introspection,
                        bool line_of_sight, bool robot_bodies, std::uint64_t seed) {
@@ -169,7 +181,14 @@ void register_world(py::module_& m) {
            py::arg("center"), py::arg("radius"), py::arg("name") = "")
       .def("add_box",
            guard([](World& w, const Vec2& c, const Vec2& size, double angle, const std::string& name) {
-             return w.addObstacle(ObstacleDef::box(c, size, angle, name));
+             const int index = w.obstacleCount();  // the box's index once added, for its errors
+             ObstacleDef box;
+             try {
+               box = ObstacleDef::box(c, size, angle, name.empty() ? "obstacles[" + std::to_string(index) + "]" : name);
+             } catch (const EngineError& e) {
+               throw EngineError("obstacle", index, e.field(), e.reason(), e.what());
+             }
+             return w.addObstacle(box);
            }),
            py::arg("center"), py::arg("size"), py::arg("angle") = 0.0, py::arg("name") = "",
            "A box; angle in radians.")

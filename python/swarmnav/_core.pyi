@@ -18,12 +18,15 @@ _Ints = Union[npt.NDArray[np.int32], Sequence[int]]
 
 class EngineError(ValueError):
     """A bad engine input: which item (``what``: world, robot, obstacle; ``index``, −1 for the
-    world), which of its settings (``field``, may be empty) and why (``reason``)."""
+    world), which of its settings (``field``, may be empty) and why (``reason``); for a start
+    overlap, the item it overlaps (``other_what``: robot or obstacle, ``other_index``; else "", −1)."""
 
     what: str
     index: int
     field: str
     reason: str
+    other_what: str
+    other_index: int
 
 class Controller:
     """A navigation controller (opaque)."""
@@ -155,7 +158,10 @@ class PythonController:
     def __init__(self, caller: Any, memory_size: SupportsInt = 0, name: str = "python controller") -> None: ...
     @property
     def batch(self) -> PerceptionBatch: ...
+    def term_names(self) -> list[str]: ...
 
+def recording_frame_bytes(terms: SupportsInt, introspection: bool = False, headings: bool = False,
+                          record_velocities: bool = True) -> tuple[int, int]: ...
 def make_controller(kind: str = "paper", params: Mapping[str, Any] = ...) -> Controller: ...
 def controller_kinds() -> list[str]: ...
 def controller_parameters(kind: str = "paper") -> list[dict[str, Any]]: ...

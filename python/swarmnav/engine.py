@@ -46,7 +46,8 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
     sim_duration = scenario.world.duration if duration is None else float(duration)
     total = steps_of(sim_duration, scenario.world.dt)
     # The loader's budgets again, with this run's duration and introspection, before anything is built.
-    check_run(scenario, steps=total, introspection=introspection, duration=duration)
+    check_run(scenario, steps=total, introspection=introspection, duration=duration,
+              python_controller=controller is not None)
     world = build_world(scenario, threads=threads, introspection=introspection, controller=controller)
     world.positions  # noqa: B018 - fixes the layout and records the start frame, even for a run of zero steps
     chunk = max(1, min(total // 100 or 1, 500))

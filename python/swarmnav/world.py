@@ -4,13 +4,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Optional
 
-import numpy as np
-
 from ._engine import core
 from .scenario import DEFAULT_KIND, Scenario, ScenarioError
-from .scenario.engine_check import add_obstacles, scenario_error
+from .scenario.engine_check import add_obstacles, add_robots, scenario_error
 from .scenario.limits import MAX_THREADS
-from .scenario.robot_models import robot_models
 
 
 def controller_config(scenario: Scenario) -> tuple[str, dict]:
@@ -77,8 +74,7 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
     if robots:
         t = scenario.robot_table()
         try:
-            world.add_robots(t.position, t.radius, t.max_speed, t.vision_radius, t.rays.astype(np.int32),
-                             t.group.astype(np.int32), t.target, t.goal_radius, models=robot_models(scenario))
+            add_robots(world, scenario, t)
             world.check_start()
         except core.EngineError as exc:
             raise scenario_error(scenario, t, exc) from None

@@ -1,7 +1,10 @@
 // Monitor: after every step, arrivals, collision onsets (robot–robot, robot–obstacle) and the
 // smallest clearances, per robot in parallel, then reduced in robot order so that the log and
-// the counters never depend on the thread count. checkStart: the same overlap test before the run.
+// the counters never depend on the thread count. checkStart: the same overlap test before the run
+// (the one start-overlap check: the loader asks it too).
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "engine/world_impl.hpp"
@@ -9,14 +12,24 @@
 namespace swarmnav {
 namespace {
 
-EngineError startOverlap(int robot, const std::string& reason) {
-  return EngineError("robot", robot, "position", reason, "robot " + std::to_string(robot) + " " + reason);
+/// Shapes closer than this (m) touch rather than overlap at the start: a layout of robots spaced
+/// exactly two radii apart, or placed exactly at an obstacle's surface, passes despite rounding.
+constexpr double kTouchTolerance = 1e-9;
+
+std::string metres(double v) {
+  std::ostringstream s;
+  s << std::setprecision(3) << v;
+  return s.str();
 }
 
 }  // namespace
 
 void World::checkStart() const {
   const Impl& m = *impl_;
+  auto overlap = [&](int i, const std::string& what, const std::string& other, int index) {
+    const std::string reason = "at " + str(m.q(i)) + " overlaps " + what + " at the start";
+    return EngineError("robot", i, "position", reason, "robot " + std::to_string(i) + " " + reason, other, index);
+  };
   NeighbourGrid grid;
   double cell = 0.02;
   for (const auto& r : m.robots) cell = std::max(cell, 2 * r.radius);
@@ -24,17 +37,24 @@ void World::checkStart() const {
   std::vector<int> near;
   for (int i = 0; i < m.n(); ++i) {
     const Vec2 qi = m.q(i);
-    grid.forEachNear(qi, [&](int j) {
-      if (j <= i) return;
-      if ((m.q(j) - qi).norm() < m.robots[i].radius + m.robots[j].radius)
-        throw startOverlap(i, "at " + str(qi) + " overlaps robot " + std::to_string(j) + " at " + str(m.q(j)) +
-                                  " at the start");
-    });
-    m.obstacle_world.gather(qi, m.robots[i].radius, near);
+    const double ri = m.robots[i].radius;
+    int obstacle = -1;  // the first obstacle the robot overlaps (pieces are gathered in no fixed order)
+    m.obstacle_world.gather(qi, ri, near);
     for (int k : near)
-      if (signedDistance(m.pieces[k], qi) < m.robots[i].radius)
-        throw startOverlap(i, "at " + str(qi) + " overlaps " + m.obstacles[m.pieces[k].obstacle].name +
-                                  " at the start");
+      if (signedDistance(m.pieces[k], qi) < ri - kTouchTolerance && (obstacle < 0 || m.pieces[k].obstacle < obstacle))
+        obstacle = m.pieces[k].obstacle;
+    if (obstacle >= 0) throw overlap(i, m.obstacles[obstacle].name, "obstacle", obstacle);
+    int earlier = -1;  // the earliest robot it overlaps
+    grid.forEachNear(qi, [&](int j) {
+      if (j < i && (earlier < 0 || j < earlier) && (m.q(j) - qi).norm() < ri + m.robots[j].radius - kTouchTolerance)
+        earlier = j;
+    });
+    if (earlier >= 0) {
+      const double gap = (m.q(earlier) - qi).norm(), sum = ri + m.robots[earlier].radius;
+      throw overlap(i, "robot " + std::to_string(earlier) + " at " + str(m.q(earlier)) + " (centres " + metres(gap) +
+                           " m apart, radii sum " + metres(sum) + " m)",
+                    "robot", earlier);
+    }
   }
 }
 

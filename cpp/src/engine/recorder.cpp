@@ -58,17 +58,21 @@ std::uint64_t World::recordingBytes(std::int64_t steps) const {
   // Frames at the multiples of k in (step, step + steps], and frame 0 if the world has not started.
   const std::int64_t from = m.step, to = m.step + steps;
   const std::uint64_t frames = static_cast<std::uint64_t>(to / k - from / k + (m.started ? 0 : 1));
-  const std::uint64_t real = m.def.record_float32 ? 4 : 8;
-  std::uint64_t per_robot = 2 * real + (m.def.record_velocities ? 2 * real : 0);
-  if (m.def.introspection) {  // event, a float32 weight and term per entry of the term table, force
-    const std::uint64_t T = terms().size();
-    per_robot += 1 + 4 * T + 8 * T + 8;
-  }
   bool headings = m.record_headings;
   if (!m.started)
     for (const auto& r : m.robots) headings = headings || r.kinematics.kind == Kinematics::Unicycle;
-  if (headings) per_robot += 8;
-  return frames * (per_robot * static_cast<std::uint64_t>(m.n()) + 8);
+  const FrameBytes b =
+      recordingFrameBytes(m.def.record_float32, m.def.record_velocities, headings, m.def.introspection, terms().size());
+  return frames * (b.per_robot * static_cast<std::uint64_t>(m.n()) + b.per_frame);
+}
+
+FrameBytes recordingFrameBytes(bool float32, bool velocities, bool headings, bool introspection, std::size_t terms) {
+  const std::uint64_t real = float32 ? 4 : 8;
+  FrameBytes b;
+  b.per_robot = 2 * real + (velocities ? 2 * real : 0) + (headings ? 8 : 0);
+  if (introspection) b.per_robot += 1 + 4 * terms + 8 * terms + 8;  // event, weights, terms, force
+  b.per_frame = 8;                                                  // the frame's time
+  return b;
 }
 
 std::uint64_t World::recordedBytes() const {

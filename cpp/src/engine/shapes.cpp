@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/errors.hpp"
 #include "engine/shape_checks.hpp"
 
 namespace swarmnav {
@@ -21,14 +22,17 @@ ObstacleDef ObstacleDef::circle(const Vec2& center, double radius, std::string n
 
 ObstacleDef ObstacleDef::box(const Vec2& center, const Vec2& size, double angle, std::string name) {
   const std::string who = name.empty() ? std::string("box") : name;
-  if (!std::isfinite(size.x()) || !std::isfinite(size.y()) || !std::isfinite(angle) ||
-      !std::isfinite(center.x()) || !std::isfinite(center.y()))
-    throw std::invalid_argument(who + ": centre, size and angle must be finite");
+  // The index is not known here: the caller that adds the box to a world gives it.
+  auto bad = [&](const char* field, const std::string& reason) {
+    throw EngineError("obstacle", -1, field, reason, who + ": " + reason);
+  };
+  if (!std::isfinite(center.x()) || !std::isfinite(center.y())) bad("center", "centre must be finite");
+  if (!std::isfinite(size.x()) || !std::isfinite(size.y())) bad("size", "size must be finite");
+  if (!std::isfinite(angle)) bad("angle", "angle must be finite");
   if (size.x() < kMinFeature || size.y() < kMinFeature) {
     std::ostringstream s;
-    s << who << ": size must be at least " << kMinFeature << " m on each side (got " << size.x()
-      << " x " << size.y() << ")";
-    throw std::invalid_argument(s.str());
+    s << "size must be at least " << kMinFeature << " m on each side (got " << size.x() << " x " << size.y() << ")";
+    bad("size", s.str());
   }
   const Vec2 ax(std::cos(angle), std::sin(angle));
   const Vec2 ay = leftOf(ax);

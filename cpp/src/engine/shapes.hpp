@@ -24,6 +24,8 @@ struct ObstacleDef {
   /// A circle obstacle.
   static ObstacleDef circle(const Vec2& center, double radius, std::string name = {});
   /// A rectangle of size (w, h) centred on `center`, rotated by `angle` radians.
+  /// @throws EngineError("obstacle", −1, "center" / "size" / "angle", ...) for a non-finite value or
+  /// a side under kMinFeature (the caller that adds it to a world knows its index).
   static ObstacleDef box(const Vec2& center, const Vec2& size, double angle, std::string name = {});
   /// A convex polygon (either orientation).
   static ObstacleDef polygon(std::vector<Vec2> points, std::string name = {});

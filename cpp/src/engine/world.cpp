@@ -35,7 +35,7 @@ World::World(const WorldDef& def) {
   auto bad = [](const char* field, const std::string& why) {
     throw EngineError("world", -1, field, why, std::string("world.") + field + ": " + why);
   };
-  if (!(std::isfinite(def.dt) && def.dt > 0)) bad("dt", "must be a finite number > 0 (got " + std::to_string(def.dt) + ")");
+  if (!(std::isfinite(def.dt) && def.dt > 0)) bad("dt", "must be a finite number > 0 (got " + num(def.dt) + ")");
   if (def.threads < 0 || def.threads > 1024)
     bad("threads", "must be 0 (all cores) to 1024 (got " + std::to_string(def.threads) + ")");
   if (def.record_every < 0) bad("record_every", "must be >= 0 (got " + std::to_string(def.record_every) + ")");
@@ -77,20 +77,21 @@ int World::addRobot(const RobotDef& r) {
   if (!inRange(r.position)) bad("position", "position " + str(r.position) + " is not finite or beyond ±1e6 m");
   if (!finite(r.velocity)) bad("velocity", "velocity is not finite");
   if (!inRange(r.target)) bad("target", "target " + str(r.target) + " is not finite or beyond ±1e6 m");
-  if (!(std::isfinite(r.radius) && r.radius >= 0.01))
-    bad("radius", "radius must be >= 0.01 m (got " + std::to_string(r.radius) + ")");
+  if (!(std::isfinite(r.radius) && r.radius >= 0.01)) bad("radius", "radius must be >= 0.01 m (got " + num(r.radius) + ")");
   if (!(std::isfinite(r.max_speed) && r.max_speed > 0))
-    bad("max_speed", "max_speed must be > 0 (got " + std::to_string(r.max_speed) + ")");
+    bad("max_speed", "max_speed must be > 0 (got " + num(r.max_speed) + ")");
   if (!(std::isfinite(r.vision_radius) && r.vision_radius > 0))
-    bad("vision_radius", "vision_radius must be > 0 (got " + std::to_string(r.vision_radius) + ")");
+    bad("vision_radius", "vision_radius must be > 0 (got " + num(r.vision_radius) + ")");
   if (!(std::isfinite(r.goal_radius) && r.goal_radius > 0))
-    bad("goal_radius", "goal_radius must be > 0 (got " + std::to_string(r.goal_radius) + ")");
+    bad("goal_radius", "goal_radius must be > 0 (got " + num(r.goal_radius) + ")");
   if (r.rays < 3 || r.rays > 4096) bad("rays", "rays must be 3 to 4096 (got " + std::to_string(r.rays) + ")");
   if (r.group < 0) bad("group", "group must be >= 0");
-  if (r.max_speed * impl_->def.dt >= r.radius)
-    bad("dt", "max_speed × dt = " + std::to_string(r.max_speed * impl_->def.dt) +
-        " m per step reaches the robot's radius " + std::to_string(r.radius) +
-        " m: collisions could be stepped over; lower dt or max_speed");
+  const double dt = impl_->def.dt;
+  if (r.max_speed * dt >= r.radius)  // a robot must not pass through another within one step
+    bad("dt", "too large: at max_speed " + num(r.max_speed) + " m/s the robot moves " + num(r.max_speed * dt) +
+                  " m per step, not less than its radius " + num(r.radius) +
+                  " m (collisions could be stepped over); use dt < " + num(r.radius / r.max_speed) +
+                  " s or a lower max_speed");
   checkRobotModels(r, impl_->def, index);
   impl_->robots.push_back(r);
   const Vec2 v0 = clampNorm(r.velocity, r.max_speed);

@@ -96,8 +96,10 @@ class World {
   /// Sets a controller that decides for all robots at once, once per step (replaces the per-robot
   /// one; nullptr goes back to it). Its event is always 0, named "batch", and it has no terms.
   void setBatchController(std::shared_ptr<BatchController> controller);
-  /// Checks that robots start apart from each other and from obstacles.
-  /// @throws std::invalid_argument naming the first overlapping pair.
+  /// Checks that robots start apart from each other and from obstacles: the first robot (in the
+  /// order added) that overlaps an obstacle or an earlier robot is at fault; of what it overlaps,
+  /// the obstacle (the first one) counts before the robot (the earliest one).
+  /// @throws EngineError("robot", that robot, "position", ..., other "obstacle" or "robot" and its index).
   void checkStart() const;
   /// Fixes the layout now, as the first step would: afterwards no robot or obstacle can be added,
   /// so positions() and velocities() keep their address for the world's lifetime.
@@ -184,6 +186,16 @@ class World {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// What one recorded frame holds, as World::record writes it: bytes per robot and bytes besides
+/// the robots (the frame's time). Per robot: the position (and velocity) in float64 or float32, a
+/// float64 heading when some robot is a unicycle, and with introspection the event (uint8), a
+/// float32 weight and term (x, y) per entry of the term table, and the force (float32 x, y).
+/// World::recordingBytes counts with it, and so does the loader before any world exists.
+struct FrameBytes {
+  std::uint64_t per_robot = 0, per_frame = 0;
+};
+FrameBytes recordingFrameBytes(bool float32, bool velocities, bool headings, bool introspection, std::size_t terms);
 
 template <class M>
 const std::vector<M>& World::memoriesOf() const {

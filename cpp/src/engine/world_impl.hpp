@@ -35,6 +35,13 @@ inline std::int64_t nanos(Clock::time_point a, Clock::time_point b) {
 
 inline bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
 
+/// A number as printf's %g writes it (6 significant digits), for messages.
+inline std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 inline std::string str(const Vec2& p) {
   std::ostringstream s;
   s.precision(4);

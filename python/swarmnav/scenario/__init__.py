@@ -20,9 +20,11 @@ Layout choices the spec leaves open (documented here, tested in test_scenario.py
   radii), and of this group's robots (by ``min_separation``, which must be at least
   twice the radius). After ``10000 * count`` candidates the placement fails.
 - Overlap tolerance: shapes closer than 1e-9 m count as touching, not overlapping, so a
-  grid spaced exactly ``2 * radius`` is accepted despite rounding.
+  grid spaced exactly ``2 * radius`` is accepted despite rounding (the engine's start check,
+  which the loader asks, allows the same).
 - The trajectory estimate counts ``floor(duration / dt)`` steps (up to 1e-9 relative
-  rounding), ``steps // record_every + 1`` frames, and 32 bytes per robot and frame.
+  rounding), ``steps // record_every + 1`` frames, and the engine's bytes per robot and frame
+  (32 for position and velocity; ``_core.recording_frame_bytes``).
 """
 
 from __future__ import annotations

@@ -1,17 +1,31 @@
-"""The checks the engine makes itself, asked of it once instead of written again here: obstacle
-shapes as Box2D stores them (float32). An engine error (``swarmnav._core.EngineError``: what,
-index, field, reason) becomes a ``ScenarioError`` at the scenario's key path; ``world.py`` maps
-the errors of the robots and the world settings the same way when it builds the world.
-Without the engine (not built yet) these checks wait for the engine at the start of the run."""
+"""The checks the engine makes itself, asked of it once instead of written again here: each robot
+setting and model (radius, speeds, rays, ``max_speed * dt`` against the radius, ...), the time
+step, obstacle shapes as Box2D stores them (float32), and the start overlaps (robot against
+obstacle and robot against robot). The loader asks a small engine world that is never stepped;
+``world.py`` builds the real one with the same mapping. An engine error
+(``swarmnav._core.EngineError``: what, index, field, reason, other_what, other_index) becomes a
+``ScenarioError`` at the scenario's key path. Without the engine (not built yet) these checks wait
+for the engine at the start of the run."""
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any, Optional
 
 import numpy as np
 
 from .errors import ScenarioError
 from .placement import describe_robot
-from .schema import RobotTable, Scenario
+from .robot_models import robot_models
+from .schema import ROBOT_KEYS, RobotTable, Scenario
+
+
+def engine() -> Optional[ModuleType]:
+    """The compiled engine, or None when it is not built (the loader then leaves its checks to the run)."""
+    try:
+        from swarmnav import _core
+    except ImportError:
+        return None
+    return _core if hasattr(_core, "EngineError") else None  # not a stand-in listing kinds alone
 
 
 def add_obstacles(world: Any, scenario: Scenario) -> None:
@@ -24,6 +38,21 @@ def add_obstacles(world: Any, scenario: Scenario) -> None:
             world.add_polygon(np.asarray(spec["points"], float), name)
         else:
             world.add_wall(np.asarray(spec["points"], float), spec["thickness"], name)
+
+
+def add_robots(world: Any, scenario: Scenario, t: RobotTable) -> None:
+    """Adds the robots of table ``t`` (their models from the scenario's groups) to an engine world."""
+    world.add_robots(t.position, t.radius, t.max_speed, t.vision_radius, t.rays.astype(np.int32),
+                     t.group.astype(np.int32), t.target, t.goal_radius, models=robot_models(scenario, t.group))
+
+
+def _group_key(scenario: Scenario, g: int, key: str) -> tuple:
+    """groups[g].key, or robot.key when the group takes the value from the ``robot:`` defaults."""
+    groups = (scenario._doc or {}).get("groups")
+    own = groups[g] if isinstance(groups, list) and g < len(groups) and isinstance(groups[g], dict) else None
+    if key in ROBOT_KEYS and own is not None and key not in own:
+        return ("robot", key)
+    return ("groups", g, *key.split("."))
 
 
 def key_path(scenario: Scenario, table: Optional[RobotTable], exc: Any) -> tuple:
@@ -40,31 +69,75 @@ def key_path(scenario: Scenario, table: Optional[RobotTable], exc: Any) -> tuple
             return describe_robot(scenario, table, index)[0]
         if field == "dt":
             return ("world", "dt")
-        return ("groups", int(table.group[index]), *field.split("."))
+        return _group_key(scenario, int(table.group[index]), field)
     if what == "world" and field:
         return ("world", field)
     return ()
 
 
+def _reason(scenario: Scenario, table: Optional[RobotTable], exc: Any) -> str:
+    """The engine's reason; a start overlap in the scenario's words (robot k of group 'name')."""
+    reason = str(exc.reason)
+    index, other, other_what = int(exc.index), int(getattr(exc, "other_index", -1)), getattr(exc, "other_what", "")
+    if table is None or exc.what != "robot" or not 0 <= index < len(table.group):
+        return reason
+    if other_what == "robot" and 0 <= other < len(table.group):
+        who, them = describe_robot(scenario, table, index)[1], describe_robot(scenario, table, other)[1]
+        gap = float(np.hypot(*(table.position[index] - table.position[other])))
+        reach = float(table.radius[index] + table.radius[other])
+        return f"{who} overlaps {them} (centres {gap:.3g} m apart, radii sum {reach:.3g} m)"
+    if other_what == "obstacle" and 0 <= other < len(scenario.obstacles):
+        who = describe_robot(scenario, table, index)[1]
+        return f"{who} overlaps obstacles[{other}] ({scenario.obstacles[other].kind})"
+    if exc.field == "dt":  # world.dt names no group: say whose robots it is too large for
+        return f"{reason} (group {scenario.groups[int(table.group[index])].name!r})"
+    return reason
+
+
 def scenario_error(scenario: Scenario, table: Optional[RobotTable], exc: Any) -> ScenarioError:
     """The engine's error as a ScenarioError at its key path (the engine's one-line reason)."""
-    return ScenarioError(scenario.source, key_path(scenario, table, exc), str(exc.reason))
+    return ScenarioError(scenario.source, key_path(scenario, table, exc), _reason(scenario, table, exc))
 
 
-def check_obstacles(scenario: Scenario) -> None:
-    """Every obstacle as the engine takes it (shapes, and the same shapes in float32)."""
-    try:
-        from swarmnav import _core
-    except ImportError:
+def _group_table(scenario: Scenario) -> RobotTable:
+    """One robot per group, at the origin, with the group's settings (for the settings' checks)."""
+    gs = scenario.groups
+    return RobotTable(position=np.zeros((len(gs), 2)), radius=np.array([g.radius for g in gs], float),
+                      max_speed=np.array([g.max_speed for g in gs], float),
+                      vision_radius=np.array([g.vision_radius for g in gs], float),
+                      rays=np.array([g.rays for g in gs], np.int64), group=np.arange(len(gs), dtype=np.int64),
+                      target=np.array([g.target for g in gs], float),
+                      goal_radius=np.array([g.goal_radius for g in gs], float))
+
+
+def check_settings(scenario: Scenario) -> None:
+    """The time step, every group's robot settings and models, every obstacle (its shape, and the
+    same shape in float32): as the engine takes them, before any robot is placed."""
+    core = engine()
+    if core is None:
         return
-    error = getattr(_core, "EngineError", None)
-    if error is None:
-        return
-    world = _core.World(threads=1, record_every=0)
+    table = _group_table(scenario)
     try:
+        world = core.World(dt=scenario.world.dt, threads=1, record_every=0)
         add_obstacles(world, scenario)
-    except error as exc:
-        raise scenario_error(scenario, None, exc) from None
+        add_robots(world, scenario, table)
+    except core.EngineError as exc:
+        raise scenario_error(scenario, table, exc) from None
 
 
-__all__ = ["add_obstacles", "check_obstacles", "key_path", "scenario_error"]
+def check_starts(scenario: Scenario, table: RobotTable) -> None:
+    """The placed robots as the engine takes them: in range, and apart from the obstacles and from
+    each other at the start (World.check_start; nothing is stepped)."""
+    core = engine()
+    if core is None:
+        return
+    try:
+        world = core.World(dt=scenario.world.dt, threads=1, record_every=0)
+        add_obstacles(world, scenario)
+        add_robots(world, scenario, table)
+        world.check_start()
+    except core.EngineError as exc:
+        raise scenario_error(scenario, table, exc) from None
+
+
+__all__ = ["add_obstacles", "add_robots", "check_settings", "check_starts", "engine", "key_path", "scenario_error"]

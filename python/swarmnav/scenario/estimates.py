@@ -5,7 +5,8 @@ change, before any robot is placed or any step is taken:
 
 - robots: at most ``MAX_ROBOTS`` in a scenario (checked on the counts alone, before placement);
 - the recording (trajectory, headings and, when asked for, introspection) against
-  ``world.max_record_bytes``, counted exactly as the engine's ``World.recording_bytes`` counts it;
+  ``world.max_record_bytes``, counted by the engine (``_core.recording_frame_bytes``, the layout
+  ``World.recording_bytes`` counts with, and the size of the controller's term table);
 - the whole run's memory (the loader's robot table, the engine's robots, what each robot sees
   at the start, the recording and its copy for the result) against ``world.max_memory_bytes``
   (default: this machine's memory).
@@ -18,11 +19,13 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 
+from .engine_check import engine
 from .errors import ScenarioError
+from .controller import DEFAULT_KIND, PYTHON_KIND
 from .schema import RobotTable, Scenario
 
 #: The most robots one scenario may have (the engine counts robots in 32-bit ints; far beyond
@@ -64,34 +67,52 @@ def steps_of(duration: float, dt: float) -> int:
     return int(math.floor(duration / dt + 1e-9))
 
 
-def recording_bytes_per_frame(s: Scenario, introspection: bool) -> tuple[int, int]:
-    """(bytes per robot per frame, bytes per frame besides the robots), as the engine records:
-    position and velocity (2 x 2 float64), a heading (float64) when some robot is a unicycle,
-    introspection (event uint8, 4 weights, 4 terms x 2, force x 2 as float32), the frame's time."""
-    per_robot = 2 * 8 + 2 * 8
-    if any(g.kinematics == "unicycle" for g in s.groups):
-        per_robot += 8
-    if introspection:
-        per_robot += 1 + 4 * 4 + 8 * 4 + 2 * 4
-    return per_robot, 8
+def _engine() -> Any:
+    core = engine()
+    if core is None:
+        raise RuntimeError("the engine counts the recording's bytes, and swarmnav._core is not built")
+    return core
 
 
-def recording_bytes(s: Scenario, steps: int, introspection: bool = False) -> int:
+def term_count(s: Scenario, python: bool = False) -> int:
+    """Entries of the term table the scenario's controller (``python``: a Python controller)
+    records: the engine's registry, or the engine's PythonController, says."""
+    core = _engine()
+    kind = str(s.controller.get("kind", DEFAULT_KIND))
+    if python or kind == PYTHON_KIND:
+        return len(core.PythonController(None).term_names())
+    return len(core.controller_terms(kind))
+
+
+def recording_bytes_per_frame(s: Scenario, introspection: bool, terms: Optional[int] = None) -> tuple[int, int]:
+    """(bytes per robot per frame, bytes per frame besides the robots), as the engine records them
+    (``_core.recording_frame_bytes``: the layout and the controller's term table are the engine's).
+    ``terms``: the size of the term table (None: that of the scenario's controller)."""
+    core = _engine()
+    headings = any(g.kinematics == "unicycle" for g in s.groups)
+    terms = term_count(s) if terms is None else terms
+    per_robot, per_frame = core.recording_frame_bytes(terms, introspection=introspection, headings=headings)
+    return int(per_robot), int(per_frame)
+
+
+def recording_bytes(s: Scenario, steps: int, introspection: bool = False, terms: Optional[int] = None) -> int:
     """Bytes the recording of ``steps`` steps holds: the start frame and every record_every-th."""
-    per_robot, per_frame = recording_bytes_per_frame(s, introspection)
+    per_robot, per_frame = recording_bytes_per_frame(s, introspection, terms)
     frames = steps // s.world.record_every + 1
     return frames * (per_robot * robot_count(s) + per_frame)
 
 
 def check_recording(s: Scenario, src: str, steps: int, introspection: bool = False,
-                    duration: Optional[float] = None) -> None:
+                    duration: Optional[float] = None, terms: Optional[int] = None) -> None:
     """The recording must fit in world.max_record_bytes; the message says how to make it fit."""
+    if engine() is None:  # the engine counts the recording's bytes: without it, the run checks
+        return
     w = s.world
     robots = robot_count(s)
-    needed = recording_bytes(s, steps, introspection)
+    needed = recording_bytes(s, steps, introspection, terms)
     if needed <= w.max_record_bytes:
         return
-    per_robot, per_frame = recording_bytes_per_frame(s, introspection)
+    per_robot, per_frame = recording_bytes_per_frame(s, introspection, terms)
     frames = steps // w.record_every + 1
     budget_frames = w.max_record_bytes // (per_robot * robots + per_frame)
     # steps // k + 1 <= budget  <=>  k > steps / budget: the smallest such k.
@@ -148,14 +169,15 @@ def sample_neighbours(pos: np.ndarray, vision: np.ndarray) -> tuple[float, float
     return float(counts.mean()), float(lengths.sum() / total) if total else 0.0
 
 
-def run_memory(s: Scenario, table: Optional[RobotTable], steps: int, introspection: bool) -> dict:
+def run_memory(s: Scenario, table: Optional[RobotTable], steps: int, introspection: bool,
+               terms: Optional[int] = None) -> dict:
     """The parts of a run's memory in bytes: robots, what they see at the start, the recording
     (held by the engine and copied once into the result)."""
     n = robot_count(s)
     seen = mean_neighbours(table) if table is not None else 0.0
     return {"robots": n * (LOADER_BYTES_PER_ROBOT + ENGINE_BYTES_PER_ROBOT),
             "sight": int(n * seen * NEIGHBOUR_BYTES), "neighbours": seen,
-            "recording": 2 * recording_bytes(s, steps, introspection)}
+            "recording": 2 * recording_bytes(s, steps, introspection, terms) if engine() is not None else 0}
 
 
 def step_seconds(n: int, neighbours: float) -> float:
@@ -163,9 +185,10 @@ def step_seconds(n: int, neighbours: float) -> float:
     return n * (SECONDS_PER_ROBOT_STEP + neighbours * SECONDS_PER_NEIGHBOUR)
 
 
-def check_memory(s: Scenario, src: str, table: Optional[RobotTable], steps: int, introspection: bool = False) -> dict:
+def check_memory(s: Scenario, src: str, table: Optional[RobotTable], steps: int, introspection: bool = False,
+                 terms: Optional[int] = None) -> dict:
     """The run's estimated memory must fit the budget; returns the estimate (run_memory)."""
-    est = run_memory(s, table, steps, introspection)
+    est = run_memory(s, table, steps, introspection, terms)
     total = est["robots"] + est["sight"] + est["recording"]
     limit, name = memory_budget(s)
     if limit is None or total <= limit:
@@ -191,12 +214,15 @@ def check_memory(s: Scenario, src: str, table: Optional[RobotTable], steps: int,
                                    f"than {name}; use {fix}, or raise world.max_memory_bytes")
 
 
-def check_run(s: Scenario, *, steps: int, introspection: bool, duration: Optional[float] = None) -> dict:
-    """Every budget a run must fit, with its own duration and introspection (``swarmnav.run``)."""
+def check_run(s: Scenario, *, steps: int, introspection: bool, duration: Optional[float] = None,
+              python_controller: bool = False) -> dict:
+    """Every budget a run must fit, with its own duration and introspection (``swarmnav.run``);
+    ``python_controller``: the run's controller is a Python object given instead of the scenario's."""
     src = s.source
+    terms = term_count(s, python=True) if python_controller else None
     check_robot_count(s, src)
-    check_recording(s, src, steps, introspection, duration)
-    return check_memory(s, src, s.robot_table(), steps, introspection)
+    check_recording(s, src, steps, introspection, duration, terms)
+    return check_memory(s, src, s.robot_table(), steps, introspection, terms)
 
 
 __all__ = ["MAX_ROBOTS", "check_memory", "check_recording", "check_robot_count", "check_run", "mean_neighbours",

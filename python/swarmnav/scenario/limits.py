@@ -10,5 +10,7 @@ INT_LIMIT = 2**63 - 1
 MAX_STEPS = 2**31 - 1
 #: The engine's thread pool takes at most this many threads.
 MAX_THREADS = 1024
-#: Shapes closer than this (m) touch rather than overlap (absorbs rounding in layouts).
+#: Shapes closer than this (m) touch rather than overlap (absorbs rounding in layouts): the
+#: engine's start check (kTouchTolerance, World::checkStart) allows as much, and random placement
+#: keeps to it.
 OVERLAP_TOLERANCE = 1e-9

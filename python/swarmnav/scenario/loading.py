@@ -7,9 +7,9 @@ import yaml
 from pydantic import ValidationError
 
 from . import estimates
-from .checks import check_groups, check_start_overlaps, check_targets, check_time
+from .checks import check_groups, check_targets, check_time
 from .controller import checked_controller
-from .engine_check import check_obstacles
+from .engine_check import check_settings, check_starts
 from .errors import ScenarioError, type_word
 from .limits import INT_LIMIT
 from .overrides import apply_parsed, parse_overrides
@@ -140,17 +140,15 @@ def _check(s: Scenario) -> None:
     src = s.source
     check_groups(s, src)
     estimates.check_robot_count(s, src)  # before a single robot is placed
+    check_settings(s)  # the engine's own checks: robot settings against dt, obstacles in float32
     check_time(s, src)
-    specs = s.obstacle_specs()
-    check_obstacles(s)  # as the engine takes them (float32 shapes): the engine says
-    check_targets(s, specs, src)
+    check_targets(s, s.obstacle_specs(), src)
 
 
 def _place_and_check(s: Scenario) -> RobotTable:
     """The seed's part: place the robots, check their starts; returns the robot table."""
     src = s.source
-    specs = s.obstacle_specs()
-    table = place_robots(s, specs, src)
-    check_start_overlaps(s, table, specs, src)
+    table = place_robots(s, s.obstacle_specs(), src)
+    check_starts(s, table)  # the engine's start-overlap check (World.check_start), nothing stepped
     estimates.check_memory(s, src, table, estimates.steps_of(s.world.duration, s.world.dt))
     return table

@@ -107,10 +107,12 @@ def merged_section(top: BaseModel, group: Optional[BaseModel], cls: type[BaseMod
     return cls(**(top.model_dump() | mine))
 
 
-def robot_models(s: Scenario) -> dict[str, np.ndarray]:
+def robot_models(s: Scenario, group_of: Optional[np.ndarray] = None) -> dict[str, np.ndarray]:
     """The engine's per-robot model values (``sensing.*``, ``actuation.*``, kinematics), only those
-    that some robot sets away from the default: a scenario without models passes nothing."""
-    group_of = s.robot_table().group
+    that some robot sets away from the default: a scenario without models passes nothing.
+    ``group_of``: each robot's group (default: the scenario's robot table)."""
+    if group_of is None:
+        group_of = s.robot_table().group
     columns: dict[str, np.ndarray] = {}
 
     def add(name: str, per_group: list[float], default: float) -> None:

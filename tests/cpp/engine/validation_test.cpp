@@ -273,6 +273,17 @@ TEST(Validation, CheckStartRejectsOverlaps) {
     w.addRobot(robotAt(0.51, 0));
     EXPECT_NO_THROW(w.checkStart());
   }
+  {
+    // Exactly two radii apart as a layout writes it: -0.9 - (-1.4) is 0.49999999999999994 in
+    // double, which touches (within 1e-9 m) rather than overlaps.
+    ASSERT_LT(-0.9 - (-1.4), 0.5);
+    World w;
+    w.addRobot(robotAt(-1.4, 0));
+    w.addRobot(robotAt(-0.9, 0));
+    EXPECT_NO_THROW(w.checkStart());
+    w.addRobot(robotAt(-0.4 - 1e-6, 0));  // a micrometre closer than touching: an overlap
+    expectInvalid([&] { w.checkStart(); }, {"robot 2", "robot 1", "overlap"});
+  }
 }
 
 TEST(Validation, PerceptionOfOutOfRange) {

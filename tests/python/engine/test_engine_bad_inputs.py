@@ -84,12 +84,12 @@ ENGINE_CASES = [
     ("robot-2-rays", "w.add_robot((0.0, 0.0), (1.0, 0.0), rays=2)", "ValueError", "rays must be 3 to 4096"),
     ("robot-negative-group", "w.add_robot((0.0, 0.0), (1.0, 0.0), group=-1)", "ValueError", "group must be >= 0"),
     ("robot-crosses-radius-per-step", "w.add_robot((0.0, 0.0), (1.0, 0.0), max_speed=100.0)", "ValueError",
-     "m per step reaches the robot's radius"),
+     "m per step, not less than its radius 0.25 m"),
     ("robots-arrays-of-unequal-length",
      "w.add_robots(np.zeros((2, 2)), np.full(1, 0.25), np.ones(2), np.ones(2), np.full(2, 8, np.int32), "
      "np.zeros(2, np.int32), np.zeros((2, 2)), np.ones(2))", "ValueError", "radius: expected 2 rows, got 1"),
     ("robots-overlap-at-start", "w.add_robot((0.0, 0.0), (5.0, 0.0)); w.add_robot((0.1, 0.0), (5.0, 0.0)); "
-     "w.check_start()", "ValueError", "robot 0 at (0, 0) overlaps robot 1"),
+     "w.check_start()", "ValueError", "robot 1 at (0.1, 0) overlaps robot 0 at (0, 0)"),
     ("robot-inside-obstacle-at-start", "w.add_circle((0.0, 0.0), 1.0); w.add_robot((0.5, 0.0), (5.0, 0.0)); "
      "w.check_start()", "ValueError", "overlaps obstacles[0] at the start"),
     # the world and its use

@@ -58,7 +58,18 @@ def test_start_overlap_names_the_robot():
     w.add_robot((0.5, 0.0), (9.0, 0.0))
     e = _raised(w.check_start)
     assert (e.what, e.index, e.field) == ("robot", 1, "position")
+    assert (e.other_what, e.other_index) == ("obstacle", 0)
     assert "overlaps post" in e.reason
+
+
+def test_start_overlap_names_the_later_robot_and_the_other():
+    w = _core.World(dt=0.03, threads=1)
+    for x in (0.0, 3.0, 2.7):  # robot 2 is 0.3 m from robot 1 (radii 0.25 + 0.25), 2.7 m from robot 0
+        w.add_robot((x, 0.0), (9.0, 0.0))
+    e = _raised(w.check_start)
+    assert (e.what, e.index, e.other_what, e.other_index) == ("robot", 2, "robot", 1)
+    assert "centres 0.3 m apart, radii sum 0.5 m" in e.reason
+    assert (_raised(lambda: _core.World(dt=-1.0)).other_what, _raised(lambda: _core.World(dt=-1.0)).other_index) == ("", -1)
 
 
 def test_attributes_survive_pickling():
@@ -75,14 +86,16 @@ def test_key_paths_of_engine_errors():
     w.add_robot((0.0, 0.0), (5.0, 0.0))
     w.add_robot((0.0, 3.0), (5.0, 0.0))
     radius = _raised(lambda: w.add_robot((0.0, 6.0), (5.0, 0.0), radius=0.001))  # robot 2: group b
-    assert key_path(s, t, radius) == ("groups", 1, "radius")
+    assert key_path(s, t, radius) == ("robot", "radius")  # group b takes its radius from robot:
     dropout = _raised(lambda: w.add_robots([[0.0, 9.0]], [0.25], [2.0], [4.0], [32], [0], [[5.0, 0.0]], [2.0],
                                            models={"sensing.ray_dropout": [2.0]}))
     assert dropout.index == 2 and dropout.field == "sensing.ray_dropout"
     assert key_path(s, t, dropout) == ("groups", 1, "sensing", "ray_dropout")
-    w.add_robot((0.1, 0.0), (5.0, 0.0))  # robot 3 (in the scenario: none; robot 0's start is overlapped)
-    overlap = _raised(w.check_start)
-    assert overlap.index == 0 and key_path(s, t, overlap) == ("groups", 0, "start", "positions", 0)
+    crowded = _core.World(dt=0.03, threads=1)
+    crowded.add_robot((0.0, 0.0), (5.0, 0.0))
+    crowded.add_robot((0.1, 0.0), (5.0, 0.0))  # robot 1 (group a's second) placed onto robot 0
+    overlap = _raised(crowded.check_start)
+    assert overlap.index == 1 and key_path(s, t, overlap) == ("groups", 0, "start", "positions", 1)
     wall = _raised(lambda: _core.World().add_wall([(0.0, 5.0)], 0.2))
     assert key_path(s, t, wall) == ("obstacles", 0, "circle")  # points is not a circle's key
     box = _core.World()
@@ -90,6 +103,14 @@ def test_key_paths_of_engine_errors():
     thin = _raised(lambda: box.add_wall([(0.0, 5.0)], 0.001))
     assert key_path(s, t, thin) == ("obstacles", 1, "box")
     assert key_path(s, t, _raised(lambda: _core.World(record_every=-1))) == ("world", "record_every")
+    boxed = _core.World()
+    boxed.add_circle((0.0, 0.0), 1.0)
+    flat = _raised(lambda: boxed.add_box((10.0, 8.0), (1.0, 0.001)))  # obstacles[1] is the scenario's box
+    assert (flat.what, flat.index, flat.field) == ("obstacle", 1, "size")
+    assert str(flat) == f"obstacles[1]: {flat.reason}"
+    assert key_path(s, t, flat) == ("obstacles", 1, "box", "size")
+    nan = _raised(lambda: _core.World().add_box((0.0, float("nan")), (1.0, 1.0)))
+    assert (nan.index, nan.field, str(nan)) == (0, "center", "obstacles[0]: centre must be finite")
 
 
 def test_the_loader_reports_the_engines_float32_check_at_the_obstacle():
@@ -100,3 +121,21 @@ def test_the_loader_reports_the_engines_float32_check_at_the_obstacle():
     assert info.value.path == ("obstacles", 1, "box")
     assert "float32, whose coordinates are 0.0625 m apart" in info.value.reason
     assert info.value.reason.endswith("enlarge it or move it closer to the origin")
+
+
+def test_the_loaders_start_verdict_is_the_engines():
+    """The loader asks World.check_start: robots touching as a layout writes it (-0.9 - -1.4 is
+    0.49999999999999994 in double, radii 0.25 + 0.25) load and build; a micrometre closer, the
+    loader refuses them as the engine would, at the later robot's key path."""
+    from swarmnav.world import build_world
+
+    def two(x):
+        return {**SCENE, "groups": [{"name": "a", "count": 2, "target": [20, 0],
+                                     "start": {"positions": [[-1.4, 0], [x, 0]]}}], "obstacles": []}
+
+    assert -0.9 - -1.4 < 0.5
+    build_world(swarmnav.parse_scenario(two(-0.9)))
+    with pytest.raises(swarmnav.ScenarioError) as info:
+        swarmnav.parse_scenario(two(-0.9 - 1e-6))
+    assert info.value.path == ("groups", 0, "start", "positions", 1)
+    assert info.value.reason.startswith("robot 1 of group 'a' at (-0.90, 0.00) overlaps robot 0 of group 'a'")

@@ -185,3 +185,30 @@ def test_the_default_budget_is_this_machines_memory(monkeypatch):
     assert "611 MiB for the recording and its copy" in info.value.reason
     d["world"]["max_memory_bytes"] = 2**30  # said explicitly: that budget, not the machine's
     assert len(parse_scenario(d).robot_table()) == 10_000
+
+
+class _Still:
+    """A Python controller that asks for no force (its decisions carry no terms)."""
+
+    def decide(self, batch):
+        return np.zeros((len(batch.position), 2))
+
+
+def test_a_python_controllers_recording_is_counted_by_the_engine():
+    """A Python controller's introspection holds no terms: the engine's PythonController says so,
+    and the budget lets through a run that fits only without them."""
+    s = parse_scenario(_two_groups())
+    steps, frames = 100, 101
+    # by hand: 13 robots x (32 B state + 1 B event + 0 weights/terms + 8 B force) + 8 B of time
+    python_bytes = frames * (13 * (32 + 1 + 8) + 8)
+    paper_bytes = frames * (13 * 89 + 8)
+    assert estimates.recording_bytes(s, steps, True, terms=estimates.term_count(s, python=True)) == python_bytes
+    assert estimates.recording_bytes(s, steps, True) == paper_bytes
+    tight = parse_scenario({**_two_groups(), "world": {**_two_groups()["world"],
+                                                       "max_record_bytes": (python_bytes + paper_bytes) // 2}})
+    r = swarmnav.run(tight, introspection=True, progress=False, threads=1, controller=_Still())
+    held = r.positions.nbytes + r.velocities.nbytes + r.times.nbytes
+    held += sum(r.introspection[k].nbytes for k in ("event", "weights", "terms", "force"))
+    assert r.metrics["steps"] == steps and held == python_bytes
+    with pytest.raises(ScenarioError, match="the trajectory and its introspection would need"):
+        swarmnav.run(tight, introspection=True, progress=False, threads=1)  # the paper controller's 4 terms

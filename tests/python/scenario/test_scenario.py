@@ -88,8 +88,9 @@ def test_spec_obstacle_examples_are_accepted(no_engine):
     assert s.world.dt == 0.03 and s.world.duration == 120 and s.world.seed == 0
 
 
-def test_spec_document_as_written(no_engine):
-    # The example's polygon covers the grid's corner robot at (0, 0): rejected, by name.
+def test_spec_document_as_written():
+    # The example's polygon covers the grid's corner robot at (0, 0): the engine's start check
+    # rejects it (asked by the loader, nothing stepped), naming the robot by its group.
     with pytest.raises(ScenarioError) as info:
         parse_scenario(yaml.safe_load(SPEC_DOCUMENT))
     assert info.value.path == ("groups", 0, "start")
@@ -236,14 +237,39 @@ BAD_DOCUMENTS = [
 ]  # fmt: skip
 
 
-@pytest.mark.parametrize(("edits", "path", "reason"), [c[1:] for c in BAD_DOCUMENTS], ids=[c[0] for c in BAD_DOCUMENTS])
-def test_bad_document(no_engine, edits, path, reason):
+#: The documents only the engine refuses (the loader asks it: scenario/engine_check.py, and it
+#: counts the recording's bytes): without the engine they load, and the run refuses them.
+ENGINE_CHECKED = {"robots-overlap", "robots-overlap-positions", "robot-inside-obstacle", "robot-touches-wall",
+                  "dt-too-large", "dt-too-large-for-a-group", "recording-too-large"}
+
+
+def _bad(engine_checked):
+    cases = [c for c in BAD_DOCUMENTS if (c[0] in ENGINE_CHECKED) == engine_checked]
+    return pytest.mark.parametrize(("edits", "path", "reason"), [c[1:] for c in cases], ids=[c[0] for c in cases])
+
+
+def _refused(edits, path, reason):
     with pytest.raises(ScenarioError) as info:
         parse_scenario(edited(edits), source="bad.yaml")
     err = info.value
     assert str(err).startswith(f"bad.yaml: {path}: "), str(err)
     assert reason in err.reason, str(err)
     assert err.source == "bad.yaml" and scenario_module.format_path(err.path) == path
+
+
+@_bad(engine_checked=False)
+def test_bad_document(no_engine, edits, path, reason):
+    _refused(edits, path, reason)
+
+
+@_bad(engine_checked=True)
+def test_bad_document_the_engine_refuses(edits, path, reason):
+    _refused(edits, path, reason)
+
+
+@_bad(engine_checked=True)
+def test_engine_checks_wait_for_the_engine(no_engine, edits, path, reason):
+    parse_scenario(edited(edits), source="bad.yaml")  # loads: World.check_start and the rest come with the run
 
 
 def test_there_are_enough_bad_documents():
