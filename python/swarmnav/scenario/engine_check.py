@@ -112,7 +112,8 @@ def _group_table(scenario: Scenario) -> RobotTable:
 
 def check_settings(scenario: Scenario) -> None:
     """The time step, every group's robot settings and models, every obstacle (its shape, and the
-    same shape in float32): as the engine takes them, before any robot is placed."""
+    same shape in float32), the ``robot:`` defaults: as the engine takes them, before any robot
+    is placed."""
     core = engine()
     if core is None:
         return
@@ -123,6 +124,13 @@ def check_settings(scenario: Scenario) -> None:
         add_robots(world, scenario, table)
     except core.EngineError as exc:
         raise scenario_error(scenario, table, exc) from None
+    r = scenario.robot  # the robot: defaults too, when every group sets its own
+    try:
+        world.add_robot((0.0, 0.0), (0.0, 0.0), radius=r.radius, max_speed=r.max_speed,
+                        vision_radius=r.vision_radius, rays=r.rays)
+    except core.EngineError as exc:
+        if exc.field != "dt":  # a step too long for defaults no group takes harms no robot
+            raise ScenarioError(scenario.source, ("robot", str(exc.field)), str(exc.reason)) from None
 
 
 def check_starts(scenario: Scenario, table: RobotTable) -> None:

@@ -27,7 +27,7 @@ from .fields import (
     number,
     pair_checker,
 )
-from .limits import MAX_STEPS, MAX_THREADS, SCHEMA_VERSION
+from .limits import INT32_MAX, INT32_MIN, MAX_STEPS, MAX_THREADS, SCHEMA_VERSION
 from .robot_models import KINEMATICS_KEYS, Actuation, Distance, GroupActuation, GroupSensing, Kinematics, Sensing, TurnRate
 
 
@@ -61,6 +61,9 @@ class _OneOf(_Model):
 
 
 class World(_Model):
+    # dt > 0 here as well as in the engine: the loader divides by it (steps, budgets) before,
+    # and without, any engine. threads and record_every keep the scenario format's own ranges,
+    # narrower than the engine's (0 threads means all cores there, 0 no recording).
     dt: Annotated[float, number(gt=0)] = 0.03
     duration: Annotated[float, number(gt=0)] = 120.0
     seed: Annotated[int, integer(ge=0)] = 0
@@ -72,10 +75,11 @@ class World(_Model):
 
 
 class RobotDefaults(_Model):
-    radius: Annotated[float, number(gt=0)] = 0.25
-    max_speed: Annotated[float, number(gt=0)] = 2.0
-    vision_radius: Annotated[float, number(gt=0)] = 4.0
-    rays: Annotated[int, integer(ge=3, le=1024)] = 32
+    # Finite numbers here; their ranges are the engine's (World::addRobot), asked by the loader.
+    radius: Annotated[float, number()] = 0.25
+    max_speed: Annotated[float, number()] = 2.0
+    vision_radius: Annotated[float, number()] = 4.0
+    rays: Annotated[int, integer(ge=INT32_MIN, le=INT32_MAX)] = 32  # the engine takes an int
     kinematics: Kinematics = "holonomic"  # or unicycle (docs/robot-models.md)
     max_angular_speed: TurnRate = 6.0  # unicycle turn-rate limit, rad/s
     wheel_base: Distance = 0.0  # unicycle wheel separation, m (> 0: each wheel within max_speed)
@@ -114,7 +118,7 @@ class Group(_Model):
     name: Name
     count: Annotated[int, integer(ge=1)]
     target: Point
-    goal_radius: Annotated[float, number(gt=0)] = 2.0
+    goal_radius: Annotated[float, number()] = 2.0  # its range: the engine's, as for the robot keys
     start: Start
     # Per-group overrides of the robot defaults. parse_scenario fills every one in from robot:,
     # so a checked Scenario's groups never hold None there (what the type checker is told).
@@ -130,10 +134,10 @@ class Group(_Model):
         sensing: GroupSensing
         actuation: GroupActuation
     else:
-        radius: Optional[Annotated[float, number(gt=0)]] = None
-        max_speed: Optional[Annotated[float, number(gt=0)]] = None
-        vision_radius: Optional[Annotated[float, number(gt=0)]] = None
-        rays: Optional[Annotated[int, integer(ge=3, le=1024)]] = None
+        radius: Optional[Annotated[float, number()]] = None
+        max_speed: Optional[Annotated[float, number()]] = None
+        vision_radius: Optional[Annotated[float, number()]] = None
+        rays: Optional[Annotated[int, integer(ge=INT32_MIN, le=INT32_MAX)]] = None
         kinematics: Optional[Kinematics] = None
         max_angular_speed: Optional[TurnRate] = None
         wheel_base: Optional[Distance] = None

@@ -139,3 +139,20 @@ def test_the_loaders_start_verdict_is_the_engines():
         swarmnav.parse_scenario(two(-0.9 - 1e-6))
     assert info.value.path == ("groups", 0, "start", "positions", 1)
     assert info.value.reason.startswith("robot 1 of group 'a' at (-0.90, 0.00) overlaps robot 0 of group 'a'")
+
+
+def test_the_robot_defaults_are_the_engines_to_check_too():
+    """Robot settings have the engine's ranges alone (the schema checks their type): a bad
+    ``robot:`` default is refused at its key even when every group sets its own value; a default
+    speed too high for dt harms no robot when no group takes it; the engine's ray range (to 4096)
+    is the scenario's."""
+    own = {**SCENE, "groups": [{**g, "radius": 0.3, "max_speed": 1.0} for g in SCENE["groups"]]}
+    with pytest.raises(swarmnav.ScenarioError) as info:
+        swarmnav.parse_scenario({**own, "robot": {"radius": 0.001}})
+    assert info.value.path == ("robot", "radius") and info.value.reason == "radius must be >= 0.01 m (got 0.001)"
+    swarmnav.parse_scenario({**own, "robot": {"max_speed": 100.0}})  # 3 m per step: no group's robots
+    with pytest.raises(swarmnav.ScenarioError) as info:
+        swarmnav.parse_scenario({**SCENE, "robot": {"max_speed": 100.0}})
+    assert info.value.path == ("world", "dt") and info.value.reason.endswith("(group 'a')")
+    assert "use dt < 0.0025 s" in info.value.reason
+    assert swarmnav.parse_scenario({**SCENE, "robot": {"rays": 2000}}).robot_table().rays[0] == 2000

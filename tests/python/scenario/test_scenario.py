@@ -144,17 +144,19 @@ BAD_DOCUMENTS = [
     ("dt-nan", {("world", "dt"): Y(".nan")}, "world.dt", "must be a finite number (got .nan)"),
     ("radius-inf", {("robot",): {"radius": Y(".inf")}}, "robot.radius", "finite number (got .inf)"),
     ("target-nan", {("groups", 0, "target"): [Y(".nan"), 0]}, "groups[0].target[0]", "finite"),
-    ("radius-zero", {("robot",): {"radius": 0}}, "robot.radius", "must be > 0 (got 0)"),
-    ("group-radius-negative", {("groups", 0, "radius"): -0.5}, "groups[0].radius", "must be > 0 (got -0.5)"),
-    ("speed-zero", {("robot",): {"max_speed": 0}}, "robot.max_speed", "must be > 0"),
-    ("vision-negative", {("groups", 0, "vision_radius"): -4}, "groups[0].vision_radius", "must be > 0"),
-    ("rays-too-few", {("robot",): {"rays": 2}}, "robot.rays", "must be >= 3 (got 2)"),
-    ("rays-too-many", {("robot",): {"rays": 2000}}, "robot.rays", "must be <= 1024"),
+    ("radius-zero", {("robot",): {"radius": 0}}, "robot.radius", "radius must be >= 0.01 m (got 0)"),
+    ("group-radius-negative", {("groups", 0, "radius"): -0.5}, "groups[0].radius",
+     "radius must be >= 0.01 m (got -0.5)"),
+    ("speed-zero", {("robot",): {"max_speed": 0}}, "robot.max_speed", "max_speed must be > 0 (got 0)"),
+    ("vision-negative", {("groups", 0, "vision_radius"): -4}, "groups[0].vision_radius", "must be > 0 (got -4)"),
+    ("rays-too-few", {("robot",): {"rays": 2}}, "robot.rays", "rays must be 3 to 4096 (got 2)"),
+    ("rays-too-many", {("robot",): {"rays": 5000}}, "robot.rays", "rays must be 3 to 4096 (got 5000)"),
+    ("rays-beyond-int32", {("robot",): {"rays": 2**40}}, "robot.rays", "must be <= 2.14748e+09 (got 1099511627776)"),
     ("rays-float", {("robot",): {"rays": 32.0}}, "robot.rays", "expected an integer, got the number 32.0: write 32"),
     ("dt-zero", {("world", "dt"): 0}, "world.dt", "must be > 0 (got 0)"),
     ("duration-negative", {("world", "duration"): -1}, "world.duration", "must be > 0 (got -1)"),
     ("duration-below-a-step", {("world", "duration"): 0.01}, "world.duration", "shorter than one step"),
-    ("goal-radius-zero", {("groups", 0, "goal_radius"): 0}, "groups[0].goal_radius", "must be > 0"),
+    ("goal-radius-zero", {("groups", 0, "goal_radius"): 0}, "groups[0].goal_radius", "must be > 0 (got 0)"),
     ("count-zero", {("groups", 0, "count"): 0}, "groups[0].count", "must be >= 1 (got 0)"),
     ("spacing-negative", {("groups", 0, "start", "grid", "spacing"): -1},
      "groups[0].start.grid.spacing", "must be > 0 (got -1)"),
@@ -240,7 +242,9 @@ BAD_DOCUMENTS = [
 #: The documents only the engine refuses (the loader asks it: scenario/engine_check.py, and it
 #: counts the recording's bytes): without the engine they load, and the run refuses them.
 ENGINE_CHECKED = {"robots-overlap", "robots-overlap-positions", "robot-inside-obstacle", "robot-touches-wall",
-                  "dt-too-large", "dt-too-large-for-a-group", "recording-too-large"}
+                  "dt-too-large", "dt-too-large-for-a-group", "recording-too-large", "radius-zero",
+                  "group-radius-negative", "speed-zero", "vision-negative", "rays-too-few", "rays-too-many",
+                  "goal-radius-zero"}
 
 
 def _bad(engine_checked):
