@@ -91,6 +91,8 @@ def _reason(scenario: Scenario, table: Optional[RobotTable], exc: Any) -> str:
         return f"{who} overlaps obstacles[{other}] ({scenario.obstacles[other].kind})"
     if exc.field == "dt":  # world.dt names no group: say whose robots it is too large for
         return f"{reason} (group {scenario.groups[int(table.group[index])].name!r})"
+    if exc.field == "position":  # a start the layout put out of range: which robot
+        return f"{describe_robot(scenario, table, index)[1]}: {reason}"
     return reason
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from . import geometry
 from .errors import ScenarioError, xy
-from .limits import COORDINATE_LIMIT, OVERLAP_TOLERANCE
+from .limits import OVERLAP_TOLERANCE
 from .schema import Grid, RandomStart, RobotTable, Scenario
 
 
@@ -107,10 +107,6 @@ def place_robots(s: Scenario, specs: list[dict], src: str) -> RobotTable:
             pos = _random_positions(start.random, n, group.radius, rng, specs, earlier, earlier_radius, src, path)
         if start.jitter > 0:
             pos = pos + _group_rng(s.world.seed, g, 1).uniform(-start.jitter, start.jitter, size=(n, 2))
-        far = np.flatnonzero(np.any(np.abs(pos) > COORDINATE_LIMIT, axis=1))
-        if far.size:
-            reason = f"robot {far[0]} starts at {xy(pos[far[0]])}, outside ±1e6 m"
-            raise ScenarioError(src, ("groups", g, "start"), reason)
         positions.append(pos)
         for key in ("radius", "max_speed", "vision_radius", "goal_radius"):
             per_robot[key].append(np.full(n, getattr(group, key), dtype=np.float64))

@@ -156,3 +156,16 @@ def test_the_robot_defaults_are_the_engines_to_check_too():
     assert info.value.path == ("world", "dt") and info.value.reason.endswith("(group 'a')")
     assert "use dt < 0.0025 s" in info.value.reason
     assert swarmnav.parse_scenario({**SCENE, "robot": {"rays": 2000}}).robot_table().rays[0] == 2000
+
+
+def test_a_start_out_of_range_is_the_engines_verdict():
+    """The engine takes positions strictly inside ±1e6 m; a grid that puts a robot at exactly
+    1e6 m is refused at load (it used to load and then fail when the world was built)."""
+    far = {**SCENE, "obstacles": [], "groups": [{"name": "a", "count": 3, "target": [0, 0],
+                                                 "start": {"grid": {"center": [999999, 0], "spacing": 1,
+                                                                    "columns": 3}}}]}
+    with pytest.raises(swarmnav.ScenarioError) as info:
+        swarmnav.parse_scenario(far)
+    assert info.value.path == ("groups", 0, "start")
+    assert info.value.reason.startswith("robot 2 of group 'a' at (1000000.00, 0.00): position")
+    assert info.value.reason.endswith("is not finite or beyond ±1e6 m")
