@@ -6,8 +6,8 @@
 
 Definitions (the ones ``swarmnav sweep`` prints, ``Outcome.overhead``):
 
-- elapsed E: ``Outcome.elapsed``, from the moment the sweep hands its runs to the executor to the
-  moment the tables are written (the pool's start included). ``E_call`` is the whole
+- elapsed E: ``Outcome.elapsed``, from the moment the sweep starts its executor (the pool's
+  start included) to the moment the tables are written. ``E_call`` is the whole
   ``run_sweep`` call (reading the spec, planning, the journal, the tables): reported beside it,
   so that work moved before the executor starts cannot hide.
 - engine time S: the sum over runs of the engine's ``wall_time`` metric (the time inside the
@@ -81,13 +81,19 @@ def measure(spec: str, workers: int, plain: bool) -> dict:
         executor = None
         if not plain:
             executor = executor_for(workers, None, timed_run)
-            inner = executor.run
+            inner, inner_start = executor.run, getattr(executor, "start", None)
 
             def run(tasks, emit, stop):
-                marks["run"] = time.monotonic()
+                marks.setdefault("run", time.monotonic())
                 return inner(tasks, emit, stop)
 
+            def start():  # the pool's start, where the sweep calls it before run
+                marks.setdefault("run", time.monotonic())
+                inner_start()
+
             executor.run = run  # type: ignore[method-assign]
+            if inner_start is not None:
+                executor.start = start  # type: ignore[method-assign]
         cpu0, t_call = time.process_time(), time.monotonic()
         outcome = run_sweep(spec, os.path.join(tmp, "out"), workers=workers, executor=executor)
         t_ret, cpu1 = time.monotonic(), time.process_time()

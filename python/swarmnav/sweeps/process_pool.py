@@ -11,7 +11,7 @@ import multiprocessing
 import os
 import sys
 import threading
-from typing import Callable, Sequence
+from typing import Callable, Optional, Sequence
 
 from .errors import SweepAborted
 from .executors import Emit, Stop
@@ -75,16 +75,35 @@ class ProcessPoolExecutor:
 
     workers: int
     fn: Callable[[dict], dict] = run_task
+    _started: Optional[list] = dataclasses.field(default=None, init=False, repr=False)  # [pool, halt]
+
+    def start(self) -> None:
+        """Starts the workers now (the sweep calls it before it starts threads of its own, so
+        that they can be forked); ``run`` uses them, or starts its own."""
+        if self._started is None:
+            self._started = list(_new_pool(self.workers))
 
     def run(self, tasks: Sequence[dict], emit: Emit, stop: Stop) -> None:
         queue = collections.deque(tasks)
         isolate: collections.deque = collections.deque()  # in flight when a worker died: rerun alone
         sizes = BatchSizes(self.workers)
+        started, self._started = self._started, None
+        try:
+            self._run(queue, isolate, sizes, started, emit, stop)
+        finally:
+            if started is not None and started[0] is not None:  # never used (nothing to run, or a stop)
+                started[0].shutdown(wait=True, cancel_futures=True)
+
+    def _run(self, queue, isolate, sizes, started, emit: Emit, stop: Stop) -> None:
         while (queue or isolate) and not stop.requested:
             if isolate:
                 self._run_alone(isolate.popleft(), emit, stop)
                 continue
-            pool, halt = _new_pool(self.workers)
+            if started is not None and started[0] is not None:
+                pool, halt = started
+                started[:] = [None, None]
+            else:
+                pool, halt = _new_pool(self.workers)
             inflight: dict = {}
             clean = False
             try:

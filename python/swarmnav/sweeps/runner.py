@@ -156,6 +156,19 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
             say(f"resuming: {reused} of {len(runs)} runs already done"
                 + (f"; {stale} journal rows are not in this spec (kept in {JOURNAL}, left out of the tables)" if stale else ""))
 
+        pool_size = None if client is not None else (workers if workers is not None else default_workers())
+        if executor is None:
+            executor = executor_for(pool_size, client, _fn)
+        journal = Journal(journal_path).open()
+        started = time.perf_counter()
+        # The local pool's workers start before this process starts threads of its own (the bar's
+        # monitor, the imports below): then they can be forked from it (see process_pool.py).
+        start, start_failed = getattr(executor, "start", None), None
+        if callable(start) and todo:
+            try:
+                start()
+            except SweepAborted as failure:  # raised below, once the tables are written as for any abort
+                start_failed = failure
         bar = None
         if progress is not False:
             from tqdm import tqdm
@@ -163,13 +176,9 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
             bar = tqdm(total=len(runs), initial=reused, unit="run", desc=spec.name, dynamic_ncols=True,
                        smoothing=0.05, disable=None if progress is None else False)
         counts = collections.Counter(r.get("status") for k, r in finished.items() if k in by_key)
-        journal = Journal(journal_path).open()
         engine_time = [0.0]
         # The tables need pandas and pyarrow at the end: import them while the runs go.
         importer = threading.Thread(target=_import_table_modules, name="swarmnav-sweep-imports", daemon=True)
-        pool_size = None if client is not None else (workers if workers is not None else default_workers())
-        if executor is None:
-            executor = executor_for(pool_size, client, _fn)
 
         def emit(task: dict, result: dict) -> None:
             run_ = by_key[task["key"]]
@@ -186,12 +195,13 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
                 bar.update(1)
                 bar.set_postfix_str(", ".join(f"{counts[s]} {s}" for s in STATUSES if counts[s]), refresh=False)
 
-        started = time.perf_counter()
         interrupted = False
         tasks = [r.task for r in todo]
         # The handler stays in place while the tables are written: a Ctrl-C then only sets the flag.
         with Stop(lambda msg: (bar.write(msg, file=sys.stderr) if bar is not None else say(msg))) as stop:
             try:
+                if start_failed is not None:
+                    raise start_failed
                 executor.run(tasks, emit, stop)
             except KeyboardInterrupt:  # the second Ctrl-C: runs in flight are dropped
                 stop.requested = True

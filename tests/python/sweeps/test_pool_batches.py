@@ -3,6 +3,7 @@ the batching, a stop that lets a batch end after its current run, resume after s
 the start method chosen by the threads the sweep's process runs."""
 from __future__ import annotations
 
+import multiprocessing
 import subprocess
 import sys
 import threading
@@ -185,3 +186,12 @@ def test_a_process_with_another_thread_starts_its_workers_from_a_forkserver():
         done.set()
         t.join()
 
+
+
+def test_workers_started_for_nothing_to_run_are_shut_down():
+    executor = ProcessPoolExecutor(2)
+    executor.start()
+    assert len(multiprocessing.active_children()) >= 2
+    with Stop(lambda _: None) as stop:
+        executor.run([], lambda task, result: None, stop)
+    assert multiprocessing.active_children() == []

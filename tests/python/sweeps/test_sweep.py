@@ -154,9 +154,11 @@ def test_workers_that_cannot_start_abort_the_sweep_without_blaming_runs(tmp_path
 
 
 def test_a_single_threaded_script_from_standard_input_forks_its_workers(tmp_path):
-    # Forked workers are copies of the sweep's process: they need not import the main script.
+    # Forked workers are copies of the sweep's process: they need not import the main script. The
+    # progress bar's thread starts after them (with it first, they would come from a forkserver).
     script = (f"import json, os\nfrom swarmnav.sweeps import sweep\n"
-              f"df = sweep(json.loads({json.dumps(spec_doc())!r}), out={str(tmp_path / 'out')!r}, workers=2)\n"
+              f"df = sweep(json.loads({json.dumps(spec_doc())!r}), out={str(tmp_path / 'out')!r}, workers=2, "
+              f"progress=True)\n"
               f"print(sorted(df['status']), os.getpid())\n")
     r = subprocess.run([sys.executable, "-"], input=script, env=env(), capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
