@@ -110,9 +110,17 @@ class ProcessPoolExecutor:
                 while queue or inflight:
                     # Enough submitted that the pool's own thread refills its workers without waiting
                     # for this thread (which journals each row); those not started are cancelled on Ctrl-C.
+                    refused = False
                     while queue and len(inflight) < 2 * self.workers and not stop.requested:
                         batch = [queue.popleft() for _ in range(min(sizes.next(len(queue)), len(queue)))]
-                        inflight[pool.submit(run_batch, self.fn, batch)] = batch
+                        try:
+                            inflight[pool.submit(run_batch, self.fn, batch)] = batch
+                        except cf.process.BrokenProcessPool:  # it broke since the last wait: the futures
+                            queue.extendleft(reversed(batch))  # in flight say which runs were in it
+                            refused = True
+                            break
+                    if refused and not inflight:  # broke with no run in flight: a fresh pool for the rest
+                        break
                     if stop.requested:
                         halt.set()  # the batches in flight end after their current run
                         for future in [f for f in inflight if f.cancel()]:

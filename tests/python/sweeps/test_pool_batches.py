@@ -3,6 +3,7 @@ the batching, a stop that lets a batch end after its current run, resume after s
 the start method chosen by the threads the sweep's process runs."""
 from __future__ import annotations
 
+import concurrent.futures as cf
 import multiprocessing
 import subprocess
 import sys
@@ -195,3 +196,34 @@ def test_workers_started_for_nothing_to_run_are_shut_down():
     with Stop(lambda _: None) as stop:
         executor.run([], lambda task, result: None, stop)
     assert multiprocessing.active_children() == []
+
+
+class RefusingPool:
+    """Runs batches in threads; its submit raises BrokenProcessPool once, at the ``refuse``-th call
+    overall, as a real pool does when a worker died between the sweep's last wait and its submit."""
+
+    calls = 0
+
+    def __init__(self, refuse: int):
+        self.refuse, self.threads = refuse, cf.ThreadPoolExecutor(2)
+
+    def submit(self, fn, *args):
+        RefusingPool.calls += 1
+        if RefusingPool.calls == self.refuse:
+            raise cf.process.BrokenProcessPool("a child process terminated abruptly")
+        return self.threads.submit(fn, *args)
+
+    def shutdown(self, wait=True, cancel_futures=False):
+        self.threads.shutdown(wait=wait, cancel_futures=cancel_futures)
+
+
+@pytest.mark.parametrize("refuse", [1, 3])  # with nothing in flight yet, and with runs in flight
+def test_a_pool_that_breaks_before_a_submit_loses_no_run(monkeypatch, refuse):
+    RefusingPool.calls = 0
+    monkeypatch.setattr(process_pool, "_new_pool", lambda workers: (RefusingPool(refuse), threading.Event()))
+    tasks = [{"key": f"k{i}"} for i in range(12)]
+    emitted: list = []
+    with Stop(lambda _: None) as stop:
+        ProcessPoolExecutor(2, _echo).run(tasks, lambda task, result: emitted.append(result["key"]), stop)
+    assert sorted(emitted) == sorted(t["key"] for t in tasks)  # each once
+    assert RefusingPool.calls > refuse
