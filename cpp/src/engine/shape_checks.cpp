@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
@@ -30,24 +31,30 @@ bool finitePoint(const Vec2& p) {
          std::abs(p.y()) < kMaxCoordinate;
 }
 
-std::string str(const Vec2& p) {
-  std::ostringstream s;
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
+/// A number in the short form the scenario messages use (%.4g / %.3g).
+std::string num(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
 }
 
-void checkPoints(const ObstacleDef& d, bool closed) {
+std::string str(const Vec2& p) { return "(" + num(p.x(), 3) + ", " + num(p.y(), 3) + ")"; }
+
+std::string at(std::size_t k) { return "points[" + std::to_string(k) + "]"; }
+
+void checkFinite(const ObstacleDef& d) {
   for (std::size_t k = 0; k < d.points.size(); ++k)
-    if (!finitePoint(d.points[k]))
-      fail(d, "points", "point " + std::to_string(k) + " is not finite or beyond ±1e6 m");
-  const std::size_t n = d.points.size();
-  const std::size_t pairs = closed ? n : n - 1;
-  for (std::size_t k = 0; k < pairs; ++k) {
-    const Vec2& a = d.points[k];
-    const Vec2& b = d.points[(k + 1) % n];
-    if ((b - a).norm() < kMinPointGap)
-      fail(d, "points", "points " + std::to_string(k) + " and " + std::to_string((k + 1) % n) +
-                  " are closer than 5 mm: " + str(a) + ", " + str(b));
+    if (!finitePoint(d.points[k])) fail(d, "points", at(k) + " is not finite or beyond ±1e6 m");
+}
+
+/// A wall's consecutive points: Box2D welds points closer than about 2.5 mm.
+void checkWallGaps(const ObstacleDef& d) {
+  for (std::size_t k = 0; k + 1 < d.points.size(); ++k) {
+    const double gap = (d.points[k + 1] - d.points[k]).norm();
+    if (gap < kMinPointGap)
+      fail(d, "points", at(k) + " and " + at(k + 1) + " are " + num(gap, 4) +
+                            " m apart; consecutive wall points must be at least " + num(kMinPointGap, 4) +
+                            " m apart (Box2D welds points closer than about 2.5 mm)");
   }
 }
 
@@ -58,24 +65,69 @@ double twiceArea(const std::vector<Vec2>& v) {
   return a;
 }
 
+double orient(const Vec2& a, const Vec2& b, const Vec2& c) { return cross(b - a, c - a); }
+
+bool onSegment(const Vec2& a, const Vec2& b, const Vec2& c) {  // c collinear with ab: within its box?
+  return std::min(a.x(), b.x()) <= c.x() && c.x() <= std::max(a.x(), b.x()) && std::min(a.y(), b.y()) <= c.y() &&
+         c.y() <= std::max(a.y(), b.y());
+}
+
+/// Closed segments p1p2 and q1q2 share a point (touching and collinear overlap count).
+bool segmentsMeet(const Vec2& p1, const Vec2& p2, const Vec2& q1, const Vec2& q2) {
+  const double d1 = orient(q1, q2, p1), d2 = orient(q1, q2, p2), d3 = orient(p1, p2, q1), d4 = orient(p1, p2, q2);
+  if ((d1 > 0) != (d2 > 0) && d1 != 0 && d2 != 0 && (d3 > 0) != (d4 > 0) && d3 != 0 && d4 != 0) return true;
+  return (d1 == 0 && onSegment(q1, q2, p1)) || (d2 == 0 && onSegment(q1, q2, p2)) ||
+         (d3 == 0 && onSegment(p1, p2, q1)) || (d4 == 0 && onSegment(p1, p2, q2));
+}
+
+/// Why Box2D could not take these points as a convex polygon, in this order: points closer than
+/// 5 mm (any two), a point within 5 mm of the line through its neighbours, crossing edges, a
+/// reflex point, a loop winding more than once, slivers. Either orientation is accepted.
 void checkConvex(const ObstacleDef& d) {
   const auto& v = d.points;
   const std::size_t n = v.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double gap = (v[j] - v[i]).norm();
+      if (gap < kMinPointGap)
+        fail(d, "points", at(i) + " and " + at(j) + " are " + num(gap, 4) + " m apart: points closer than " +
+                              num(kMinPointGap, 4) + " m (5 mm) count as duplicates");
+    }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& prev = v[(i + n - 1) % n];
+    const Vec2 chord = v[(i + 1) % n] - prev;
+    const double length = chord.norm();
+    if (length == 0.0 || std::abs(cross(chord, v[i] - prev)) / length < kMinPointGap)
+      fail(d, "points", at(i) + " " + str(v[i]) + " is collinear with its neighbours " + at((i + n - 1) % n) +
+                            " and " + at((i + 1) % n) + ": remove it");
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;  // the closing edge is adjacent to edge 0
+      if (segmentsMeet(v[i], v[(i + 1) % n], v[j], v[(j + 1) % n]))
+        fail(d, "points", "the polygon is self-intersecting: edge " + std::to_string(i) + " crosses edge " +
+                              std::to_string(j));
+    }
   const double orientation = twiceArea(v) >= 0 ? 1.0 : -1.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2 e1 = v[k] - v[(k + n - 1) % n];
+    const Vec2 e2 = v[(k + 1) % n] - v[k];
+    if (orientation * cross(e1, e2) <= 0)
+      fail(d, "points", "the polygon is not convex (it turns the other way at " + at(k) + " " + str(v[k]) +
+                            "): split it into convex polygons");
+  }
   double turning = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const Vec2 e1 = v[(k + 1) % n] - v[k];
     const Vec2 e2 = v[(k + 2) % n] - v[(k + 1) % n];
-    const double c = orientation * cross(e1, e2);
     // Strict convexity with a tolerance: Box2D drops collinear points and asserts on slivers.
-    if (c <= 1e-6 * e1.norm() * e2.norm())
-      fail(d, "points", c < 0 ? "not convex (turns the other way at point " + std::to_string((k + 1) % n) + ")"
-                    : "points " + std::to_string(k) + ", " + std::to_string((k + 1) % n) + ", " +
-                          std::to_string((k + 2) % n) + " are collinear");
+    if (orientation * cross(e1, e2) <= 1e-6 * e1.norm() * e2.norm())
+      fail(d, "points", at((k + 1) % n) + " " + str(v[(k + 1) % n]) + " is collinear with its neighbours " +
+                            at(k) + " and " + at((k + 2) % n) + ": remove it");
     turning += std::atan2(cross(e1, e2), e1.dot(e2));
   }
   // A star-shaped loop turns every vertex the same way but winds more than once.
-  if (std::abs(std::abs(turning) - 2 * M_PI) > 1e-6) fail(d, "points", "self-intersecting");
+  if (std::abs(std::abs(turning) - 2 * M_PI) > 1e-6) fail(d, "points", "the polygon is self-intersecting");
 }
 
 }  // namespace
@@ -87,12 +139,14 @@ void validateObstacle(const ObstacleDef& d) {
     case ObstacleKind::Circle:
       if (!finitePoint(d.center)) fail(d, "center", "centre is not finite or beyond ±1e6 m");
       if (!std::isfinite(d.radius) || d.radius < kMinFeature / 2)
-        fail(d, "radius", "radius must be finite and at least 0.005 m (got " + std::to_string(d.radius) + ")");
+        fail(d, "radius", "radius must be finite and at least " + num(kMinFeature / 2, 4) + " m (got " +
+                              num(d.radius, 4) + ")");
       return;
     case ObstacleKind::Polygon:
       if (d.points.size() < 3 || d.points.size() > 8)
-        fail(d, "points", "a polygon needs 3 to 8 points (got " + std::to_string(d.points.size()) + ")");
-      checkPoints(d, true);
+        fail(d, "points", "a polygon needs 3 to 8 points (got " + std::to_string(d.points.size()) +
+                              "); Box2D allows at most 8, split larger shapes into several polygons");
+      checkFinite(d);
       checkConvex(d);
       if (std::abs(twiceArea(d.points)) < 2 * kMinFeature * kMinFeature) fail(d, "points", "area is too small");
       return;
@@ -100,8 +154,10 @@ void validateObstacle(const ObstacleDef& d) {
       if (d.points.size() < 2)
         fail(d, "points", "a wall needs at least 2 points (got " + std::to_string(d.points.size()) + ")");
       if (!std::isfinite(d.thickness) || d.thickness < kMinFeature)
-        fail(d, "thickness", "thickness must be finite and at least 0.01 m (got " + std::to_string(d.thickness) + ")");
-      checkPoints(d, false);
+        fail(d, "thickness", "thickness must be finite and at least " + num(kMinFeature, 4) + " m (got " +
+                                 num(d.thickness, 4) + "): Box2D cannot build shapes thinner than 1 cm");
+      checkFinite(d);
+      checkWallGaps(d);
       return;
   }
   fail(d, "kind", "unknown obstacle kind");
@@ -119,7 +175,7 @@ void checkAsFloat(const ObstacleDef& d, const ObstaclePiece& piece) {
   for (const Vec2& p : piece.points)
     rounded.points.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
   try {
-    checkPoints(rounded, true);
+    checkFinite(rounded);
     checkConvex(rounded);
   } catch (const EngineError& e) {
     double far = 0.0;

@@ -8,6 +8,7 @@ obstacle and robot against robot). The loader asks a small engine world that is 
 for the engine at the start of the run."""
 from __future__ import annotations
 
+import math
 from types import ModuleType
 from typing import Any, Optional
 
@@ -38,6 +39,25 @@ def add_obstacles(world: Any, scenario: Scenario) -> None:
             world.add_polygon(np.asarray(spec["points"], float), name)
         else:
             world.add_wall(np.asarray(spec["points"], float), spec["thickness"], name)
+
+
+def _add_obstacles_as_written(world: Any, scenario: Scenario) -> None:
+    """Adds the obstacles to the check world as the file gives them: a box as a box (the engine's
+    own size check), a polygon's points in the file's order (so that the engine's ``points[i]`` is
+    the file's), the angle in radians. The run's world (add_obstacles) takes the same shapes in the
+    normalised form (boxes as corner polygons, counter-clockwise); check_starts asks that one."""
+    for index, obstacle in enumerate(scenario.obstacles):
+        name, shape = f"obstacles[{index}] ({obstacle.kind})", obstacle.shape
+        if obstacle.kind == "circle":
+            world.add_circle(shape.center, shape.radius, name)
+        elif obstacle.kind == "box":
+            world.add_box(shape.center, shape.size, math.radians(shape.angle), name)
+        else:  # an empty list too: the engine counts its points
+            points = np.asarray(shape.points, float).reshape(-1, 2)
+            if obstacle.kind == "polygon":
+                world.add_polygon(points, name)
+            else:
+                world.add_wall(points, shape.thickness, name)
 
 
 def add_robots(world: Any, scenario: Scenario, t: RobotTable) -> None:
@@ -113,16 +133,18 @@ def _group_table(scenario: Scenario) -> RobotTable:
 
 
 def check_settings(scenario: Scenario) -> None:
-    """The time step, every group's robot settings and models, every obstacle (its shape, and the
-    same shape in float32), the ``robot:`` defaults: as the engine takes them, before any robot
-    is placed."""
+    """The time step, every group's robot settings and models, every obstacle (its shape: a
+    circle's radius, a box's size, a polygon's 3 to 8 convex points, a wall's points and thickness,
+    and the same shape in float32), the ``robot:`` defaults: as the engine takes them, before any
+    robot is placed. The schema checks the obstacles' types alone: the loader asks this before any
+    other check reads the shapes."""
     core = engine()
     if core is None:
         return
     table = _group_table(scenario)
     try:
         world = core.World(dt=scenario.world.dt, threads=1, record_every=0)
-        add_obstacles(world, scenario)
+        _add_obstacles_as_written(world, scenario)
         add_robots(world, scenario, table)
     except core.EngineError as exc:
         raise scenario_error(scenario, table, exc) from None

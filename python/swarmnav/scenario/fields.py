@@ -9,7 +9,6 @@ from typing import Annotated, Any
 from pydantic import BeforeValidator
 from pydantic_core import PydanticCustomError
 
-from . import geometry
 from .errors import control_character, fail, printable, show, type_word
 from .limits import COORDINATE_LIMIT, INT_LIMIT, SCHEMA_VERSION
 
@@ -151,7 +150,8 @@ def length(**bounds) -> BeforeValidator:
     return BeforeValidator(lambda value: world(own(value)))
 
 
-Extent = Annotated[float, length(ge=geometry.MIN_VERTEX_DISTANCE, hint=": Box2D cannot build shapes thinner than 5 mm")]
+# A box side or a wall thickness: a finite length here; its minimum (1 cm) is the engine's, asked by the loader.
+Extent = Annotated[float, length()]
 Size = Annotated[tuple[Extent, Extent], BeforeValidator(pair_checker("a size [width, height]"))]
 
 

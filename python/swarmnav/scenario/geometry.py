@@ -14,11 +14,6 @@ from collections.abc import Iterator
 
 import numpy as np
 
-#: Box2D's linear slop (m): it welds polygon vertices closer than about half of this,
-#: and asserts (aborting the process) on the degenerate polygon that results.
-MIN_VERTEX_DISTANCE = 0.005
-
-
 def _as_points(points) -> np.ndarray:
     return np.asarray(points, dtype=np.float64).reshape(-1, 2)
 
@@ -81,7 +76,10 @@ def signed_distance_polygon(points, vertices) -> np.ndarray:
     a = v[None, :, :]  # (1, K, 2): edge starts
     e = (np.roll(v, -1, axis=0) - v)[None, :, :]  # edge vectors
     ap = p[:, None, :] - a  # (N, K, 2)
-    t = np.clip(np.sum(ap * e, axis=2) / np.sum(e * e, axis=2), 0.0, 1.0)
+    ee = np.sum(e * e, axis=2)
+    # ee > 0 on every edge of a shape the engine takes; a repeated point (refused by the engine,
+    # which a loader without the engine has not asked yet) measures from that point instead of 0/0.
+    t = np.clip(np.divide(np.sum(ap * e, axis=2), ee, out=np.zeros(ap.shape[:2]), where=ee > 0), 0.0, 1.0)
     nearest = np.min(np.hypot(*np.moveaxis(ap - t[..., None] * e, 2, 0)), axis=1)
     # Convex and counter-clockwise: inside means left of (or on) every edge.
     inside = np.all(cross2(e, ap) >= 0.0, axis=1)
@@ -94,7 +92,9 @@ def signed_distance_segment_box(points, a, b, thickness: float) -> np.ndarray:
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     d = b - a
     length = float(np.hypot(*d))
-    u = d / length
+    # A zero-length segment (a repeated wall point, refused by the engine; see signed_distance_polygon)
+    # is a square of side thickness around its point.
+    u = d / length if length > 0 else np.array([1.0, 0.0])
     n = np.array([-u[1], u[0]])
     rel = p - (a + b) / 2
     qx = np.abs(rel @ u) - (length / 2 + thickness / 2)
@@ -106,6 +106,8 @@ def signed_distance_segment_box(points, a, b, thickness: float) -> np.ndarray:
 def signed_distance_wall(points, wall_points, thickness: float) -> np.ndarray:
     """Signed distance to a thick polyline: the minimum over its segments."""
     w = _as_points(wall_points)
+    if len(w) < 2:  # a wall the engine refuses (fewer than 2 points): its one point, or nothing
+        return signed_distance_segment_box(points, w[0], w[0], thickness) if len(w) else np.full(len(_as_points(points)), np.inf)
     return np.min(
         [signed_distance_segment_box(points, a, b, thickness) for a, b in zip(w[:-1], w[1:])],
         axis=0,
@@ -130,120 +132,11 @@ def obstacle_bounds(spec: dict) -> tuple[np.ndarray, np.ndarray]:
         c = np.asarray(spec["center"], dtype=np.float64)
         return c - spec["radius"], c + spec["radius"]
     p = _as_points(spec["points"])
+    if not len(p):  # a polygon or wall of no points (the engine refuses it): bounds that hold nothing
+        return np.full(2, np.inf), np.full(2, -np.inf)
     # A square cap reaches at most thickness/2 * sqrt(2) from a wall's end point.
     pad = spec["thickness"] if spec["kind"] == "wall" else 0.0
     return p.min(axis=0) - pad, p.max(axis=0) + pad
-
-
-# --- polygon and polyline checks --------------------------------------------------------
-
-
-def _segments_intersect(p1, p2, q1, q2) -> bool:
-    """Closed segments p1p2 and q1q2 share a point (touching and collinear overlap count)."""
-
-    def orient(a, b, c):
-        return float(cross2(b - a, c - a))
-
-    def on_segment(a, b, c):  # c collinear with ab: is it within the segment's box?
-        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(
-            a[1], b[1]
-        )
-
-    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
-    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
-    if ((d1 > 0) != (d2 > 0)) and d1 != 0 and d2 != 0 and ((d3 > 0) != (d4 > 0)) and d3 != 0 and d4 != 0:
-        return True
-    return (
-        (d1 == 0 and on_segment(q1, q2, p1))
-        or (d2 == 0 and on_segment(q1, q2, p2))
-        or (d3 == 0 and on_segment(p1, p2, q1))
-        or (d4 == 0 and on_segment(p1, p2, q2))
-    )
-
-
-def close_vertices(vertices, min_distance: float = MIN_VERTEX_DISTANCE) -> tuple[int, int] | None:
-    """The first pair of vertex indices closer than ``min_distance``, or None."""
-    v = _as_points(vertices)
-    for i in range(len(v)):
-        for j in range(i + 1, len(v)):
-            if np.hypot(*(v[j] - v[i])) < min_distance:
-                return i, j
-    return None
-
-
-def collinear_vertex(vertices, tolerance: float = MIN_VERTEX_DISTANCE) -> int | None:
-    """The first vertex lying (within ``tolerance`` m) on the line through its neighbours."""
-    v = _as_points(vertices)
-    k = len(v)
-    for i in range(k):
-        prev, cur, nxt = v[i - 1], v[i], v[(i + 1) % k]
-        chord = nxt - prev
-        length = float(np.hypot(*chord))
-        offset = abs(float(cross2(chord, cur - prev)))
-        if length == 0.0 or offset / length < tolerance:
-            return i
-    return None
-
-
-def self_intersection(vertices) -> tuple[int, int] | None:
-    """The first pair of non-adjacent edges (edge i runs from vertex i to i+1) that meet."""
-    v = _as_points(vertices)
-    k = len(v)
-    for i in range(k):
-        for j in range(i + 2, k):
-            if i == 0 and j == k - 1:  # the closing edge is adjacent to edge 0
-                continue
-            if _segments_intersect(v[i], v[(i + 1) % k], v[j], v[(j + 1) % k]):
-                return i, j
-    return None
-
-
-def nonconvex_vertex(vertices) -> int | None:
-    """The first vertex where a simple polygon turns against its overall orientation."""
-    v = _as_points(vertices)
-    turns = cross2(v - np.roll(v, 1, axis=0), np.roll(v, -1, axis=0) - v)
-    bad = np.flatnonzero(np.sign(turns) != np.sign(signed_area(v)))
-    return int(bad[0]) if bad.size else None
-
-
-def polygon_problem(vertices) -> str | None:
-    """Why Box2D could not take these vertices as a convex polygon, or None if it can.
-
-    Checks, in this order: vertices closer than 5 mm, collinear consecutive vertices,
-    crossing edges, a reflex vertex. Either orientation is accepted.
-    """
-    v = _as_points(vertices)
-    pair = close_vertices(v)
-    if pair is not None:
-        i, j = pair
-        gap = float(np.hypot(*(v[j] - v[i])))
-        return (
-            f"points[{i}] and points[{j}] are {gap:.4g} m apart: vertices closer than "
-            f"{MIN_VERTEX_DISTANCE} m count as duplicates"
-        )
-    c = collinear_vertex(v)
-    if c is not None:
-        k = len(v)
-        return (
-            f"points[{c}] {_fmt(v[c])} is collinear with its neighbours points[{(c - 1) % k}] "
-            f"and points[{(c + 1) % k}]: remove it"
-        )
-    edges = self_intersection(v)
-    if edges is not None:
-        i, j = edges
-        return f"the polygon is self-intersecting: edge {i} crosses edge {j}"
-    bend = nonconvex_vertex(v)
-    if bend is not None:
-        i = bend
-        return (
-            f"the polygon is not convex (it turns the other way at points[{i}] {_fmt(v[i])}): "
-            "split it into convex polygons"
-        )
-    return None
-
-
-def _fmt(p) -> str:
-    return f"({p[0]:.3g}, {p[1]:.3g})"
 
 
 # --- neighbour search -------------------------------------------------------------------

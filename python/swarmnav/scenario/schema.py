@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
-import math
 import types
 import typing
 from typing import Annotated, Any, ClassVar, Mapping, Optional
@@ -147,9 +146,13 @@ class Group(_Model):
         actuation: Optional[GroupActuation] = None
 
 
+# The obstacle shapes' types here (finite points, lists, finite lengths); their geometry (a radius of
+# at least 5 mm, 3 to 8 points of a convex polygon, a wall's points 5 mm apart, a box side or a wall
+# thickness of at least 1 cm, each as Box2D stores it in float32) is the engine's, asked by the loader
+# before any other check reads the shapes (engine_check.check_settings).
 class Circle(_Model):
     center: Point
-    radius: Annotated[float, length(gt=0)]
+    radius: Annotated[float, length()]
 
 
 class Box(_Model):
@@ -161,37 +164,10 @@ class Box(_Model):
 class Polygon(_Model):
     points: list[Point]
 
-    @field_validator("points")
-    @classmethod
-    def _convex(cls, points):
-        if not 3 <= len(points) <= 8:
-            raise fail(
-                f"a polygon needs 3 to 8 points (got {len(points)}); Box2D allows at most 8, "
-                "split larger shapes into several polygons"
-            )
-        problem = geometry.polygon_problem(points)
-        if problem:
-            raise fail(problem)
-        return points
-
 
 class Wall(_Model):
     points: list[Point]
     thickness: Extent = 0.2
-
-    @field_validator("points")
-    @classmethod
-    def _polyline(cls, points):
-        if len(points) < 2:
-            raise fail(f"a wall needs at least 2 points (got {len(points)})")
-        for i in range(len(points) - 1):
-            gap = math.dist(points[i], points[i + 1])
-            if gap < geometry.MIN_VERTEX_DISTANCE:
-                raise fail(
-                    f"points[{i}] and points[{i + 1}] are {gap:.4g} m apart; consecutive wall "
-                    f"points must be at least {geometry.MIN_VERTEX_DISTANCE} m apart"
-                )
-        return points
 
 
 OBSTACLE_KINDS = ("circle", "box", "polygon", "wall")

@@ -115,6 +115,35 @@ TEST(Validation, BadPolygons) {
   expectBadObstacle(ObstacleDef::polygon({Vec2(0, 0), Vec2(kInf, 0), Vec2(0, 1)}), {"finite"});
 }
 
+// The messages name the point by its index as given (the scenario's points[i]), worked out by hand.
+TEST(Validation, ShapeMessagesNameThePoints) {
+  // A concave pentagon, counter-clockwise: the notch (2, 1) turns right between (4, 0) and (4, 2).
+  expectBadObstacle(ObstacleDef::polygon({Vec2(0, 0), Vec2(4, 0), Vec2(2, 1), Vec2(4, 2), Vec2(0, 2)}),
+                    {"the polygon is not convex (it turns the other way at points[2] (2, 1)): split it into convex polygons"});
+  // The same notch clockwise: index 3 as written, not the reversed order's 1.
+  expectBadObstacle(ObstacleDef::polygon({Vec2(0, 0), Vec2(0, 2), Vec2(4, 2), Vec2(2, 1), Vec2(4, 0)}),
+                    {"turns the other way at points[3] (2, 1)"});
+  // (1, 0) lies on the line from (0, 0) to (2, 0).
+  expectBadObstacle(ObstacleDef::polygon({Vec2(0, 0), Vec2(1, 0), Vec2(2, 0), Vec2(1, 2)}),
+                    {"points[1] (1, 0) is collinear with its neighbours points[0] and points[2]: remove it"});
+  // 3 mm off the chord of 2 m: within the 5 mm that counts as collinear.
+  expectBadObstacle(ObstacleDef::polygon({Vec2(0, 0), Vec2(1, -0.003), Vec2(2, 0), Vec2(1, 2)}),
+                    {"points[1] (1, -0.003) is collinear"});
+  // Non-adjacent points 4 mm apart (a sliver folded back): duplicates, although no edge is short.
+  expectBadObstacle(ObstacleDef::polygon({Vec2(0, 0), Vec2(1, 0.002), Vec2(0, 0.004)}),
+                    {"points[0] and points[2] are 0.004 m apart", "count as duplicates"});
+  // The diagonals of the square cross at (1, 1).
+  expectBadObstacle(ObstacleDef::polygon({Vec2(0, 0), Vec2(2, 2), Vec2(2, 0), Vec2(0, 2)}),
+                    {"the polygon is self-intersecting: edge 0 crosses edge 2"});
+  expectBadObstacle(ObstacleDef::polygon(regularPolygon(9)),
+                    {"a polygon needs 3 to 8 points (got 9); Box2D allows at most 8, split larger shapes into several polygons"});
+  expectBadObstacle(ObstacleDef::wall({Vec2(0, 0), Vec2(1, 0), Vec2(1.003, 0)}, 0.2),
+                    {"points[1] and points[2] are 0.003 m apart; consecutive wall points must be at least 0.005 m apart"});
+  expectBadObstacle(ObstacleDef::wall({Vec2(0, 0), Vec2(1, 0)}, 0.007),
+                    {"thickness must be finite and at least 0.01 m (got 0.007)"});
+  expectBadObstacle(ObstacleDef::circle(Vec2(0, 0), 0.004), {"radius must be finite and at least 0.005 m (got 0.004)"});
+}
+
 TEST(Validation, BowTieIsRejected) {
   World w;
   try {

@@ -159,8 +159,10 @@ BAD_FILES = [
     ("goal-radius-negative", {("groups", 0, "goal_radius"): -1}, "groups[0].goal_radius", "must be > 0 (got -1)"),
     ("count-zero", {("groups", 0, "count"): 0}, "groups[0].count", "must be >= 1 (got 0)"),
     ("count-negative", {("groups", 0, "count"): -3}, "groups[0].count", "must be >= 1 (got -3)"),
-    ("circle-radius-zero", {("obstacles", 0, "circle", "radius"): 0}, "obstacles[0].circle.radius", "must be > 0"),
-    ("wall-thickness-negative", wall([[10, 5], [12, 5]], -0.2), "obstacles[0].wall.thickness", "must be >="),
+    ("circle-radius-zero", {("obstacles", 0, "circle", "radius"): 0}, "obstacles[0].circle.radius",
+     "radius must be finite and at least 0.005 m (got 0)"),
+    ("wall-thickness-negative", wall([[10, 5], [12, 5]], -0.2), "obstacles[0].wall.thickness",
+     "thickness must be finite and at least 0.01 m (got -0.2)"),
     # lengths larger than the world (they only overflowed the geometry checks)
     ("box-larger-than-the-world", {("obstacles",): [{"box": {"center": [10, 5], "size": [Y("3.0e+6"), 1]}}]},
      "obstacles[0].box.size[0]", "must be <= 2e+06 (got 3000000.0): lengths must fit in the world's ±1e6 m"),
