@@ -190,12 +190,14 @@ def test_a_process_with_another_thread_starts_its_workers_from_a_forkserver():
 
 
 def test_workers_started_for_nothing_to_run_are_shut_down():
+    before = set(multiprocessing.active_children())
     executor = ProcessPoolExecutor(2)
     executor.start()
-    assert len(multiprocessing.active_children()) >= 2
+    ours = set(multiprocessing.active_children()) - before  # forked: both; from a forkserver: one so far
+    assert ours
     with Stop(lambda _: None) as stop:
         executor.run([], lambda task, result: None, stop)
-    assert multiprocessing.active_children() == []
+    assert not any(p.is_alive() for p in ours)
 
 
 class RefusingPool:
