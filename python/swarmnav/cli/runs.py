@@ -30,7 +30,7 @@ def cmd_validate(args) -> int:
     from ..scenario import estimates
 
     steps = estimates.steps_of(s.world.duration, s.world.dt)
-    est = estimates.run_memory(s, s.robot_table(), steps, introspection=False)
+    est = estimates.run_memory(s, estimates.start_neighbours(s), steps, introspection=False)
     need = est["robots"] + est["sight"] + est["recording"]
     print(f"ok: {s.name}: {len(s.robot_table())} robots in {len(s.groups)} group(s), "
           f"{len(s.obstacles)} obstacle(s), {s.world.duration:g} s at dt {s.world.dt:g} s; "

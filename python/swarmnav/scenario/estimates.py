@@ -169,14 +169,22 @@ def sample_neighbours(pos: np.ndarray, vision: np.ndarray) -> tuple[float, float
     return float(counts.mean()), float(lengths.sum() / total) if total else 0.0
 
 
-def run_memory(s: Scenario, table: Optional[RobotTable], steps: int, introspection: bool,
+def start_neighbours(s: Scenario) -> float:
+    """``mean_neighbours`` of the scenario's placed robots, as sampled when they were placed (the
+    loader keeps it: a run's budget check and ``validate`` do not sample the swarm again)."""
+    if s._start_neighbours is None:
+        s._start_neighbours = mean_neighbours(s.robot_table())
+    return s._start_neighbours
+
+
+def run_memory(s: Scenario, neighbours: float, steps: int, introspection: bool,
                terms: Optional[int] = None) -> dict:
-    """The parts of a run's memory in bytes: robots, what they see at the start, the recording
-    (held by the engine and copied once into the result)."""
+    """The parts of a run's memory in bytes: robots, what they see at the start (``neighbours``:
+    the mean robots in sight of each, ``mean_neighbours``), the recording (held by the engine and
+    copied once into the result)."""
     n = robot_count(s)
-    seen = mean_neighbours(table) if table is not None else 0.0
     return {"robots": n * (LOADER_BYTES_PER_ROBOT + ENGINE_BYTES_PER_ROBOT),
-            "sight": int(n * seen * NEIGHBOUR_BYTES), "neighbours": seen,
+            "sight": int(n * neighbours * NEIGHBOUR_BYTES), "neighbours": neighbours,
             "recording": 2 * recording_bytes(s, steps, introspection, terms) if engine() is not None else 0}
 
 
@@ -185,10 +193,10 @@ def step_seconds(n: int, neighbours: float) -> float:
     return n * (SECONDS_PER_ROBOT_STEP + neighbours * SECONDS_PER_NEIGHBOUR)
 
 
-def check_memory(s: Scenario, src: str, table: Optional[RobotTable], steps: int, introspection: bool = False,
+def check_memory(s: Scenario, src: str, neighbours: float, steps: int, introspection: bool = False,
                  terms: Optional[int] = None) -> dict:
     """The run's estimated memory must fit the budget; returns the estimate (run_memory)."""
-    est = run_memory(s, table, steps, introspection, terms)
+    est = run_memory(s, neighbours, steps, introspection, terms)
     total = est["robots"] + est["sight"] + est["recording"]
     limit, name = memory_budget(s)
     if limit is None or total <= limit:
@@ -222,8 +230,8 @@ def check_run(s: Scenario, *, steps: int, introspection: bool, duration: Optiona
     terms = term_count(s, python=True) if python_controller else None
     check_robot_count(s, src)
     check_recording(s, src, steps, introspection, duration, terms)
-    return check_memory(s, src, s.robot_table(), steps, introspection, terms)
+    return check_memory(s, src, start_neighbours(s), steps, introspection, terms)
 
 
 __all__ = ["MAX_ROBOTS", "check_memory", "check_recording", "check_robot_count", "check_run", "mean_neighbours",
-           "recording_bytes", "run_memory", "sample_neighbours", "step_seconds", "steps_of"]
+           "recording_bytes", "run_memory", "sample_neighbours", "start_neighbours", "step_seconds", "steps_of"]

@@ -89,7 +89,7 @@ class PreparedScenario:
             scenario = scenario._replaced()
         try:
             scenario._source = self._source
-            scenario._table = _place_and_check(scenario)
+            scenario._table, scenario._start_neighbours = _place_and_check(scenario)
         except ScenarioError as exc:
             raise blame_override(exc, overridden) from None
         return scenario
@@ -145,10 +145,12 @@ def _check(s: Scenario) -> None:
     check_targets(s, s.obstacle_specs(), src)
 
 
-def _place_and_check(s: Scenario) -> RobotTable:
-    """The seed's part: place the robots, check their starts; returns the robot table."""
+def _place_and_check(s: Scenario) -> tuple[RobotTable, float]:
+    """The seed's part: place the robots, check their starts; returns the robot table and the
+    mean number of robots each has in sight at the start (the memory estimate's sample)."""
     src = s.source
     table = place_robots(s, s.obstacle_specs(), src)
     check_starts(s, table)  # the engine's start-overlap check (World.check_start), nothing stepped
-    estimates.check_memory(s, src, table, estimates.steps_of(s.world.duration, s.world.dt))
-    return table
+    neighbours = estimates.mean_neighbours(table)
+    estimates.check_memory(s, src, neighbours, estimates.steps_of(s.world.duration, s.world.dt))
+    return table, neighbours
