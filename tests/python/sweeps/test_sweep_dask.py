@@ -53,6 +53,15 @@ def _stop(procs) -> None:
             pass
 
 
+def _sweep_on(address: str, tmp_path: Path, out: Path) -> subprocess.Popen:
+    """``swarmnav sweep`` of DOC into ``out`` on the cluster at ``address``, in its own session."""
+    spec = tmp_path / "s.yaml"
+    spec.write_text(json.dumps(DOC))
+    return tied_popen([sys.executable, "-m", "swarmnav", "sweep", str(spec), "--out", str(out),
+                       "--scheduler", address, "--quiet"], env=_env(), stdout=subprocess.PIPE,
+                      stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
 def _rows(out: Path) -> list:
     path = out / JOURNAL
     if not path.is_file():
@@ -91,12 +100,8 @@ def cluster(tmp_path):
 def test_a_killed_worker_loses_no_row_and_duplicates_none(tmp_path, cluster):
     started = time.monotonic()
     address, (victim, survivor), _ = cluster
-    spec = tmp_path / "s.yaml"
-    spec.write_text(json.dumps(DOC))
     out = tmp_path / "out"
-    proc = tied_popen([sys.executable, "-m", "swarmnav", "sweep", str(spec), "--out", str(out),
-                       "--scheduler", address, "--quiet"], env=_env(), stdout=subprocess.PIPE,
-                      stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = _sweep_on(address, tmp_path, out)
     try:
         deadline = time.monotonic() + 40
         # Kill the victim once it has delivered some rows: it is working, with runs queued.
@@ -141,12 +146,8 @@ def test_a_lost_scheduler_stops_the_sweep_in_one_line_without_a_traceback(tmp_pa
     finish, then print Dask's traceback after its own message. Now: exit 1 within the client's
     reconnect time (8 s here) plus a margin, one line of ours, the finished rows kept."""
     address, _, scheduler = cluster
-    spec = tmp_path / "s.yaml"
-    spec.write_text(json.dumps(DOC))
     out = tmp_path / "out"
-    proc = tied_popen([sys.executable, "-m", "swarmnav", "sweep", str(spec), "--out", str(out),
-                       "--scheduler", address, "--quiet"], env=_env(), stdout=subprocess.PIPE,
-                      stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = _sweep_on(address, tmp_path, out)
     try:
         deadline = time.monotonic() + 40
         while time.monotonic() < deadline and proc.poll() is None and len(_rows(out)) < 3:
