@@ -13,7 +13,7 @@ from .engine_check import check_settings, check_starts
 from .errors import ScenarioError, type_word
 from .limits import INT_LIMIT
 from .overrides import apply_parsed, parse_overrides
-from .placement import place_robots
+from .placement import Layout, layout, place_robots
 from .robot_models import GroupActuation, GroupSensing, merged_section
 from .schema import ROBOT_KEYS, RobotTable, Scenario, blame_override, from_pydantic
 from .strict_yaml import MAX_DEPTH, YamlLimitError, load_yaml, too_deep, yaml_error_reason
@@ -71,9 +71,15 @@ class PreparedScenario:
 
     def __init__(self, scenario: Scenario, source: str, overridden: list):
         self._scenario, self._source, self._overridden = scenario, source, overridden
+        self._layout: Layout | None = None  # the placement's seed-independent part, on first place()
 
-    def place(self, seed: int | None = None) -> Scenario:
-        """The checked Scenario with its robots placed (with ``world.seed = seed`` when given)."""
+    def place(self, seed: int | None = None, *, check_starts: bool = True) -> Scenario:
+        """The checked Scenario with its robots placed (with ``world.seed = seed`` when given).
+
+        ``check_starts=False`` leaves the start overlaps to the engine world built next from the
+        scenario (``build_world`` makes the engine's same check): for a caller that builds it at
+        once and, when anything fails, parses the document for parse_scenario's own error (which
+        may be another: the start check comes before the memory estimate's)."""
         scenario = self._scenario
         overridden = self._overridden
         if seed is not None:
@@ -89,7 +95,9 @@ class PreparedScenario:
             scenario = scenario._replaced()
         try:
             scenario._source = self._source
-            scenario._table, scenario._start_neighbours = _place_and_check(scenario)
+            if self._layout is None:
+                self._layout = layout(scenario)
+            scenario._table, scenario._start_neighbours = _place_and_check(scenario, self._layout, check_starts)
         except ScenarioError as exc:
             raise blame_override(exc, overridden) from None
         return scenario
@@ -145,12 +153,14 @@ def _check(s: Scenario) -> None:
     check_targets(s, s.obstacle_specs(), src)
 
 
-def _place_and_check(s: Scenario) -> tuple[RobotTable, float]:
-    """The seed's part: place the robots, check their starts; returns the robot table and the
-    mean number of robots each has in sight at the start (the memory estimate's sample)."""
+def _place_and_check(s: Scenario, laid: Layout, starts: bool = True) -> tuple[RobotTable, float]:
+    """The seed's part: place the robots, check their starts (unless ``starts`` is False); returns
+    the robot table and the mean number of robots each has in sight at the start (the memory
+    estimate's sample)."""
     src = s.source
-    table = place_robots(s, s.obstacle_specs(), src)
-    check_starts(s, table)  # the engine's start-overlap check (World.check_start), nothing stepped
+    table = place_robots(s, s.obstacle_specs(), src, laid)
+    if starts:
+        check_starts(s, table)  # the engine's start-overlap check (World.check_start), nothing stepped
     neighbours = estimates.mean_neighbours(table)
     estimates.check_memory(s, src, neighbours, estimates.steps_of(s.world.duration, s.world.dt))
     return table, neighbours

@@ -3,6 +3,7 @@
 See the package docstring for the rules and the random streams."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -89,31 +90,57 @@ def _random_positions(
     return placed
 
 
-def place_robots(s: Scenario, specs: list[dict], src: str) -> RobotTable:
-    positions: list[np.ndarray] = []
+@dataclasses.dataclass(frozen=True)
+class Layout:
+    """What the placement takes from the groups alone, the same for every seed: each robot's
+    settings (the robot table but its positions) and the starts of the groups that draw none
+    (grid and positions; None for a random start). A sweep's seeds share it; place_robots copies
+    what it hands out."""
+
+    columns: dict  # RobotTable field -> (N,) or (N, 2) array, every field but position
+    starts: tuple  # per group: its (count, 2) start before jitter, or None (random)
+
+
+def layout(s: Scenario) -> Layout:
+    starts: list = []
     per_robot: dict[str, list[np.ndarray]] = {k: [] for k in ("radius", "max_speed", "vision_radius", "rays", "group", "target", "goal_radius")}
     for g, group in enumerate(s.groups):
         start, n = group.start, group.count
         if start.grid is not None:  # exactly one of grid, positions, random is set
-            pos = _grid_positions(start.grid, n)
+            starts.append(_grid_positions(start.grid, n))
         elif start.positions is not None:
-            pos = np.asarray(start.positions, dtype=np.float64).reshape(n, 2)
+            starts.append(np.asarray(start.positions, dtype=np.float64).reshape(n, 2))
         else:
             assert start.random is not None
-            earlier = np.concatenate(positions) if positions else np.empty((0, 2))
-            earlier_radius = np.concatenate(per_robot["radius"]) if positions else np.empty(0)
-            rng = _group_rng(s.world.seed, g, 0)
-            path = ("groups", g, "start", "random")
-            pos = _random_positions(start.random, n, group.radius, rng, specs, earlier, earlier_radius, src, path)
-        if start.jitter > 0:
-            pos = pos + _group_rng(s.world.seed, g, 1).uniform(-start.jitter, start.jitter, size=(n, 2))
-        positions.append(pos)
+            starts.append(None)
         for key in ("radius", "max_speed", "vision_radius", "goal_radius"):
             per_robot[key].append(np.full(n, getattr(group, key), dtype=np.float64))
         per_robot["rays"].append(np.full(n, group.rays, dtype=np.int64))
         per_robot["group"].append(np.full(n, g, dtype=np.int64))
         per_robot["target"].append(np.tile(np.asarray(group.target, dtype=np.float64), (n, 1)))
-    return RobotTable(position=np.concatenate(positions), **{k: np.concatenate(v) for k, v in per_robot.items()})
+    return Layout(columns={k: np.concatenate(v) for k, v in per_robot.items()}, starts=tuple(starts))
+
+
+def place_robots(s: Scenario, specs: list[dict], src: str, laid: Layout | None = None) -> RobotTable:
+    """The robot table for the scenario's seed; ``laid``: ``layout(s)`` when already known."""
+    laid = layout(s) if laid is None else laid
+    radius = laid.columns["radius"]
+    positions: list[np.ndarray] = []
+    placed = 0
+    for g, group in enumerate(s.groups):
+        start, n = group.start, group.count
+        pos = laid.starts[g]
+        if pos is None:
+            earlier = np.concatenate(positions) if positions else np.empty((0, 2))
+            earlier_radius = radius[:placed].copy() if positions else np.empty(0)
+            rng = _group_rng(s.world.seed, g, 0)
+            path = ("groups", g, "start", "random")
+            pos = _random_positions(start.random, n, group.radius, rng, specs, earlier, earlier_radius, src, path)
+        if start.jitter > 0:
+            pos = pos + _group_rng(s.world.seed, g, 1).uniform(-start.jitter, start.jitter, size=(n, 2))
+        positions.append(pos)  # a shared start is copied by the concatenation below
+        placed += n
+    return RobotTable(position=np.concatenate(positions), **{k: v.copy() for k, v in laid.columns.items()})
 
 
 def describe_robot(s: Scenario, table: RobotTable, k: int) -> tuple[tuple, str]:

@@ -113,11 +113,18 @@ def robot_models(s: Scenario, group_of: Optional[np.ndarray] = None) -> dict[str
     ``group_of``: each robot's group (default: the scenario's robot table)."""
     if group_of is None:
         group_of = s.robot_table().group
+    if s._group_models is None:  # the groups' part, once per scenario (the seeds of a sweep share it)
+        s._group_models = group_models(s)
+    return {name: per_group[group_of] for name, per_group in s._group_models.items()}
+
+
+def group_models(s: Scenario) -> dict[str, np.ndarray]:
+    """robot_models' values per group (index g: group g), only those some group sets away from the default."""
     columns: dict[str, np.ndarray] = {}
 
     def add(name: str, per_group: list[float], default: float) -> None:
         if any(v != default for v in per_group):
-            columns[name] = np.asarray(per_group, dtype=np.float64)[group_of]
+            columns[name] = np.asarray(per_group, dtype=np.float64)
 
     for section, model in (("sensing", Sensing), ("actuation", Actuation)):
         for key, field in model.model_fields.items():

@@ -228,6 +228,11 @@ class Scenario(_Model):
     # The document as it was checked (overrides applied, robot defaults not yet filled into the
     # groups): model_copy(update=...) changes it and checks it again.
     _doc: Optional[dict] = PrivateAttr(default=None)
+    # What the obstacles and the groups give alone, worked out once per scenario (a sweep's seeds
+    # share them): obstacle_specs(), and robot_models' per-group values. Assigned, never changed
+    # in place (a copy shares them); _replaced drops them when what they come from is replaced.
+    _obstacle_specs: Optional[tuple] = PrivateAttr(default=None)
+    _group_models: Optional[dict] = PrivateAttr(default=None)
 
     @field_validator("groups")
     @classmethod
@@ -250,8 +255,14 @@ class Scenario(_Model):
     def obstacle_specs(self) -> list[dict]:
         """Obstacles in the engine's normalised form, with ``index`` = position in the file.
 
-        Boxes become 4-corner polygons and all polygons are counter-clockwise.
+        Boxes become 4-corner polygons and all polygons are counter-clockwise. Each call returns
+        new dicts (worked out once, copied).
         """
+        if self._obstacle_specs is None:
+            self._obstacle_specs = tuple(self._normalised_obstacles())
+        return [{**spec, "points": list(spec["points"])} if "points" in spec else dict(spec) for spec in self._obstacle_specs]
+
+    def _normalised_obstacles(self) -> list[dict]:
         specs = []
         for index, obstacle in enumerate(self.obstacles):
             shape = obstacle.shape
@@ -304,7 +315,12 @@ class Scenario(_Model):
 
     def _replaced(self, **update: Any) -> Scenario:
         """Pydantic's unchecked copy, for the loader's own normalising steps."""
-        return super().model_copy(update=update)
+        copy = super().model_copy(update=update)
+        if "obstacles" in update:
+            copy._obstacle_specs = None
+        if update.keys() - {"world", "obstacles", "name", "description"}:  # groups, robot, sensing, ...
+            copy._group_models = None
+        return copy
 
     def __eq__(self, other: object) -> bool:
         # Equal when they describe the same scenario (the source and caches do not count).
