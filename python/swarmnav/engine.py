@@ -18,7 +18,7 @@ from .scenario.estimates import check_run, steps_of
 from .scenario.limits import MAX_STEPS, MAX_THREADS
 from .world import build_world, controller_config, make_controller
 
-__all__ = ["build_world", "compose_metrics", "controller_config", "make_controller", "run"]
+__all__ = ["build_world", "compose_metrics", "controller_config", "make_controller", "run", "run_metrics"]
 
 
 def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: bool = False,
@@ -49,6 +49,24 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
     check_run(scenario, steps=total, introspection=introspection, duration=duration,
               python_controller=controller is not None)
     world = build_world(scenario, threads=threads, introspection=introspection, controller=controller)
+    wall_time = _stepped(scenario, world, total, progress=progress, stop_when_arrived=stop_when_arrived,
+                         introspection=introspection)
+    return _collect(scenario, world, wall_time, False, introspection)
+
+
+def run_metrics(scenario: Scenario, world, steps: int) -> dict:
+    """The metrics of ``run(scenario, threads=1, progress=False)`` for ``world``, the scenario's
+    world as ``build_world(scenario, threads=1)`` gives it, after check_run's budgets for ``steps``
+    (the scenario's duration): the run of a sweep, whose row takes the metrics alone (the
+    recorded frames are not copied out of the engine)."""
+    wall_time = _stepped(scenario, world, steps, progress=False, stop_when_arrived=True, introspection=False)
+    return compose_metrics(scenario, world, wall_time, False)
+
+
+def _stepped(scenario: Scenario, world, total: int, *, progress: Optional[bool], stop_when_arrived: bool,
+             introspection: bool) -> float:
+    """Steps a built world ``total`` steps (or until every robot has arrived); the loop's wall time.
+    On Ctrl-C, or a Python controller's error, the partial result rides on the exception."""
     world.positions  # noqa: B018 - fixes the layout and records the start frame, even for a run of zero steps
     chunk = max(1, min(total // 100 or 1, 500))
     bar = None
@@ -58,7 +76,6 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
                    delay=0 if progress else 2.0, disable=None if progress is None else False)
     started = time.perf_counter()
     done = 0
-    interrupted = False
     try:
         while done < total:
             ran = world.step(min(chunk, total - done))
@@ -68,14 +85,13 @@ def run(scenario: Scenario, *, threads: Optional[int] = None, introspection: boo
             if stop_when_arrived and (world.arrival_steps >= 0).all():
                 break
     except (KeyboardInterrupt, ControllerError) as exc:
-        interrupted = True
         # The partial result rides on the interrupt (the CLI saves it).
-        setattr(exc, "result", _collect(scenario, world, time.perf_counter() - started, interrupted, introspection))
+        setattr(exc, "result", _collect(scenario, world, time.perf_counter() - started, True, introspection))
         raise
     finally:
         if bar is not None:
             bar.close()
-    return _collect(scenario, world, time.perf_counter() - started, interrupted, introspection)
+    return time.perf_counter() - started
 
 
 def _checked(scenario, threads, introspection, progress, stop_when_arrived, duration, controller) -> tuple:
@@ -132,10 +148,10 @@ def compose_metrics(scenario: Scenario, world, wall_time: float, interrupted: bo
     arrived = arrival >= 0
     times = arrival[arrived] * dt
     robots = world.robot_count
-    table = scenario.robot_table()
+    group_of = scenario._table.group if scenario._table is not None else scenario.robot_table().group  # no copy
     groups = []
     for g, group in enumerate(scenario.groups):
-        mine = table.group == g
+        mine = group_of == g
         groups.append({"name": group.name, "robots": int(mine.sum()), "arrived": int((arrived & mine).sum())})
     collisions = {"robot_robot": int(o["robot_robot"]), "robot_obstacle": int(o["robot_obstacle"])}
     return {

@@ -14,8 +14,9 @@ import time
 import traceback
 from pathlib import Path
 
-from ..engine import run
+from ..engine import build_world, run, run_metrics
 from ..scenario import PreparedScenario, Scenario, ScenarioError, parse_scenario, prepare_scenario
+from ..scenario.estimates import check_run, steps_of
 
 
 def run_task(task: dict) -> dict:
@@ -27,8 +28,7 @@ def run_task(task: dict) -> dict:
     out: dict = {"key": task["key"], "status": "ok", "message": "",
                  "worker": f"{socket.gethostname()}:{os.getpid()}", "engine": engine_build()}
     try:
-        scenario = scenario_of(task)
-        m = run(scenario, threads=1, progress=False).metrics
+        m = metrics_of(task)
         out.update(
             success=bool(m["success"]), arrived=m["arrived"], robots=m["robots"],
             collisions_robot_robot=m["collisions"]["robot_robot"],
@@ -56,6 +56,34 @@ _PREPARED_KEPT = 8
 _prepared: collections.OrderedDict[tuple, PreparedScenario] = collections.OrderedDict()
 
 
+def metrics_of(task: dict) -> dict:
+    """``run(scenario_of(task), threads=1, progress=False).metrics``: the same metrics and the same
+    errors. A task whose last override is its seed (every run a plan makes) takes the short way:
+    its prepared scenario placed for the seed without the loader's start check, and one engine
+    world, which makes that check as it is built (the loader's check builds a world of its own).
+    Whatever fails on the short way is done again the long way, so that its error is the loader's
+    or run()'s own."""
+    short = _seeded_world(task)
+    if short is None:
+        return run(scenario_of(task), threads=1, progress=False).metrics
+    return run_metrics(*short)
+
+
+def _seeded_world(task: dict) -> tuple | None:
+    """(scenario, its world, steps) for a task ending in a seed override, as run() builds them
+    after its budget checks; None for any other task or when anything fails."""
+    seeded = _seed_split(task)
+    if seeded is None:
+        return None
+    try:
+        scenario = _prepared_for(task, seeded[0]).place(seeded[1], check_starts=False)
+        steps = steps_of(scenario.world.duration, scenario.world.dt)
+        check_run(scenario, steps=steps, introspection=False)  # run()'s own budget checks
+        return scenario, build_world(scenario, threads=1), steps  # the engine's start check
+    except Exception:  # noqa: BLE001 - the long way raises it again, as the loader or run() words it
+        return None
+
+
 def scenario_of(task: dict) -> Scenario:
     """``parse_scenario`` of the task's document and overrides, the same Scenario and the same
     errors. The runs of a sweep mostly differ in their seed alone, the plan's last override: the
@@ -63,24 +91,38 @@ def scenario_of(task: dict) -> Scenario:
     prepared once per worker for each document and other overrides; each run places its robots.
     Any error is left to ``parse_scenario`` itself, so its message cannot differ."""
     doc, source, overrides = task["doc"], task["source"], list(task["overrides"])
-    match = _SEED_OVERRIDE.fullmatch(overrides[-1]) if overrides and isinstance(overrides[-1], str) else None
-    if match is None:
+    seeded = _seed_split(task)
+    if seeded is None:
         return parse_scenario(doc, source=source, overrides=overrides)
-    # repr, not a digest of the values: two documents share a key only when they print alike
-    # (1 and 1.0, True and 1, "1" and 1 do not).
-    key = (repr(source), repr(doc), repr(overrides[:-1]))
     try:
-        prepared = _prepared.get(key)
-        if prepared is None:
-            prepared = prepare_scenario(doc, source=source, overrides=overrides[:-1])
-            _prepared[key] = prepared
-            while len(_prepared) > _PREPARED_KEPT:
-                _prepared.popitem(last=False)
-        else:
-            _prepared.move_to_end(key)
-        return prepared.place(int(match.group(1)))
+        return _prepared_for(task, seeded[0]).place(seeded[1])
     except (ScenarioError, ValueError):
         return parse_scenario(doc, source=source, overrides=overrides)
+
+
+def _seed_split(task: dict) -> tuple | None:
+    """(the overrides but the last, the seed) when the task's last override is ``world.seed=N``."""
+    overrides = list(task["overrides"])
+    match = _SEED_OVERRIDE.fullmatch(overrides[-1]) if overrides and isinstance(overrides[-1], str) else None
+    return None if match is None else (overrides[:-1], int(match.group(1)))
+
+
+def _prepared_for(task: dict, overrides: list) -> PreparedScenario:
+    """The worker's prepared scenario for the task's document and ``overrides`` (kept for the
+    last few documents); prepare_scenario's errors are raised."""
+    doc, source = task["doc"], task["source"]
+    # repr, not a digest of the values: two documents share a key only when they print alike
+    # (1 and 1.0, True and 1, "1" and 1 do not).
+    key = (repr(source), repr(doc), repr(overrides))
+    prepared = _prepared.get(key)
+    if prepared is None:
+        prepared = prepare_scenario(doc, source=source, overrides=overrides)
+        _prepared[key] = prepared
+        while len(_prepared) > _PREPARED_KEPT:
+            _prepared.popitem(last=False)
+    else:
+        _prepared.move_to_end(key)
+    return prepared
 
 
 @functools.lru_cache(maxsize=None)

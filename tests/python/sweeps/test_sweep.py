@@ -48,21 +48,25 @@ def test_run_task_statuses(monkeypatch):
     def diverge(*a, **k):
         raise RuntimeError("robot 3 at step 7: NaN force")
 
-    monkeypatch.setattr(task_module, "run", diverge)
+    def engine_raises(fake):  # both ways of a run: a seeded task's (run_metrics) and run()
+        monkeypatch.setattr(task_module, "run", fake)
+        monkeypatch.setattr(task_module, "run_metrics", fake)
+
+    engine_raises(diverge)
     out = run_task(task_for())
     assert (out["status"], out["success"], out["message"]) == ("diverged", False, "robot 3 at step 7: NaN force")
 
     def boom(*a, **k):
         return 1 / 0
 
-    monkeypatch.setattr(task_module, "run", boom)
+    engine_raises(boom)
     out = run_task(task_for())
     assert out["status"] == "error" and out["message"].startswith("ZeroDivisionError: division by zero (at ")
 
     def recurse(*a, **k):
         raise RecursionError("deep")
 
-    monkeypatch.setattr(task_module, "run", recurse)
+    engine_raises(recurse)
     assert run_task(task_for())["status"] == "error"  # a RuntimeError subclass is a bug, not divergence
 
 
@@ -108,16 +112,17 @@ def test_results_do_not_depend_on_the_workers(tmp_path):
 
 
 def test_bad_runs_do_not_stop_the_sweep(tmp_path, monkeypatch):
-    real = task_module.run
+    real, real_metrics = task_module.run, task_module.run_metrics
 
-    def flaky(scenario, **kw):
+    def trouble(scenario):
         if scenario.world.seed == 1:
             raise RuntimeError("robot 0 at step 3: position is NaN")
         if scenario.world.seed == 2:
             raise KeyError("oops")
-        return real(scenario, **kw)
 
-    monkeypatch.setattr(task_module, "run", flaky)
+    # Both ways of a run: run() and a seeded task's run_metrics(scenario, world, steps).
+    monkeypatch.setattr(task_module, "run", lambda scenario, **kw: trouble(scenario) or real(scenario, **kw))
+    monkeypatch.setattr(task_module, "run_metrics", lambda scenario, *a: trouble(scenario) or real_metrics(scenario, *a))
     df = sweep(spec_doc(seeds=4), out=tmp_path, workers=0)
     assert df["status"].tolist() == ["ok", "diverged", "error", "ok"]
     assert df.loc[2, "message"].startswith("KeyError: 'oops'")
