@@ -72,7 +72,7 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
     except core.EngineError as exc:  # the engine's checks, at the scenario's key path
         raise scenario_error(scenario, None, exc) from None
     if robots:
-        t = scenario.robot_table()
+        t = scenario._table if scenario._table is not None else scenario.robot_table()  # read, not kept: no copy
         try:
             add_robots(world, scenario, t)
             world.check_start()

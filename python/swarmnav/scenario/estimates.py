@@ -155,6 +155,12 @@ def sample_neighbours(pos: np.ndarray, vision: np.ndarray) -> tuple[float, float
     n = len(pos)
     if n < 2:
         return 0.0, 0.0
+    if n <= NEIGHBOUR_SAMPLE:  # every robot is sampled, in one chunk: the same sums, fewer steps
+        d = np.sqrt(((pos[None, :, :] - pos[:, None, :]) ** 2).sum(axis=2))
+        seen = d <= vision[:, None]
+        counts = (seen.sum(axis=1) - 1).astype(np.float64)
+        total = counts.sum()
+        return float(counts.mean()), float((d * seen).sum(axis=1).sum() / total) if total else 0.0
     pick = np.unique(np.linspace(0, n - 1, min(n, NEIGHBOUR_SAMPLE)).astype(np.int64))
     counts = np.empty(len(pick))
     lengths = np.empty(len(pick))

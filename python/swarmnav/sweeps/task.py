@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..engine import build_world, run, run_metrics
 from ..scenario import PreparedScenario, Scenario, ScenarioError, parse_scenario, prepare_scenario
-from ..scenario.estimates import check_run, steps_of
+from ..scenario.estimates import check_recording, steps_of
 
 
 def run_task(task: dict) -> dict:
@@ -78,7 +78,10 @@ def _seeded_world(task: dict) -> tuple | None:
     try:
         scenario = _prepared_for(task, seeded[0]).place(seeded[1], check_starts=False)
         steps = steps_of(scenario.world.duration, scenario.world.dt)
-        check_run(scenario, steps=steps, introspection=False)  # run()'s own budget checks
+        # run()'s budget checks (check_run): its robot count and memory checks are the loader's
+        # own, with the same values (the scenario's duration, no introspection); the recording's
+        # counts its steps as run() does.
+        check_recording(scenario, scenario.source, steps)
         return scenario, build_world(scenario, threads=1), steps  # the engine's start check
     except Exception:  # noqa: BLE001 - the long way raises it again, as the loader or run() words it
         return None

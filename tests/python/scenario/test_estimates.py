@@ -212,3 +212,22 @@ def test_a_python_controllers_recording_is_counted_by_the_engine():
     assert r.metrics["steps"] == steps and held == python_bytes
     with pytest.raises(ScenarioError, match="the trajectory and its introspection would need"):
         swarmnav.run(tight, introspection=True, progress=False, threads=1)  # the paper controller's 4 terms
+
+
+def _sampled_in_chunks(pos, vision, rows):
+    """The general sampling (rows of the swarm against all of it), for the comparison below."""
+    d = np.sqrt(((pos[None, :, :] - pos[rows, None, :]) ** 2).sum(axis=2))
+    seen = d <= vision[rows, None]
+    counts = np.empty(len(rows))
+    counts[:] = seen.sum(axis=1) - 1
+    lengths = (d * seen).sum(axis=1)
+    return float(counts.mean()), float(lengths.sum() / counts.sum()) if counts.sum() else 0.0
+
+
+@pytest.mark.parametrize("n", [2, 3, 9, 50, estimates.NEIGHBOUR_SAMPLE])
+def test_a_swarm_small_enough_to_count_whole_gives_the_sampled_figures(n):
+    rng = np.random.default_rng(n)
+    pos, vision = rng.uniform(-10, 10, (n, 2)), rng.uniform(1, 8, n)
+    assert estimates.sample_neighbours(pos, vision) == _sampled_in_chunks(pos, vision, np.arange(n))  # bit for bit
+    # Three in a row 1 m apart, seeing 1.5 m: the ends see one each, the middle two; every pair 1 m apart.
+    assert estimates.sample_neighbours(np.array([[0.0, 0], [1, 0], [2, 0]]), np.full(3, 1.5)) == (4 / 3, 1.0)
