@@ -113,9 +113,10 @@ def robot_models(s: Scenario, group_of: Optional[np.ndarray] = None) -> dict[str
     ``group_of``: each robot's group (default: the scenario's robot table)."""
     if group_of is None:
         group_of = s.robot_table().group
-    if s._group_models is None:  # the groups' part, once per scenario (the seeds of a sweep share it)
-        s._group_models = group_models(s)
-    return {name: per_group[group_of] for name, per_group in s._group_models.items()}
+    per_group = s._group_models
+    if per_group is None:  # the groups' part, once per scenario (the seeds of a sweep share it)
+        per_group = s._group_models = group_models(s)
+    return {name: values[group_of] for name, values in per_group.items()}
 
 
 def group_models(s: Scenario) -> dict[str, np.ndarray]:
