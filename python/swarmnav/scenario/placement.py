@@ -131,6 +131,7 @@ def place_robots(s: Scenario, specs: list[dict], src: str, laid: Layout | None =
         start, n = group.start, group.count
         pos = laid.starts[g]
         if pos is None:
+            assert start.random is not None  # layout() left only a random start to draw
             earlier = np.concatenate(positions) if positions else np.empty((0, 2))
             earlier_radius = radius[:placed].copy() if positions else np.empty(0)
             rng = _group_rng(s.world.seed, g, 0)
