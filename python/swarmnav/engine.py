@@ -149,10 +149,10 @@ def compose_metrics(scenario: Scenario, world, wall_time: float, interrupted: bo
     times = arrival[arrived] * dt
     robots = world.robot_count
     group_of = scenario._table.group if scenario._table is not None else scenario.robot_table().group  # no copy
-    groups = []
-    for g, group in enumerate(scenario.groups):
-        mine = group_of == g
-        groups.append({"name": group.name, "robots": int(mine.sum()), "arrived": int((arrived & mine).sum())})
+    robots_in = np.bincount(group_of, minlength=len(scenario.groups))
+    arrived_in = np.bincount(group_of[arrived], minlength=len(scenario.groups))
+    groups = [{"name": group.name, "robots": int(robots_in[g]), "arrived": int(arrived_in[g])}
+              for g, group in enumerate(scenario.groups)]
     collisions = {"robot_robot": int(o["robot_robot"]), "robot_obstacle": int(o["robot_obstacle"])}
     return {
         "scenario": scenario.name,
@@ -160,7 +160,8 @@ def compose_metrics(scenario: Scenario, world, wall_time: float, interrupted: bo
         "arrived": int(arrived.sum()),
         "success": bool(arrived.all() and collisions["robot_robot"] == 0 and collisions["robot_obstacle"] == 0),
         "collisions": collisions,
-        "time_to_goal": {"mean": _rounded(times.mean()) if times.size else None,
+        # np.mean's own sum and division, without its wrapper
+        "time_to_goal": {"mean": _rounded(np.add.reduce(times) / times.size) if times.size else None,
                          "max": _rounded(times.max()) if times.size else None},
         "min_clearance": {"robot_robot": _rounded(o["min_clearance_robot_robot"]),
                           "robot_obstacle": _rounded(o["min_clearance_robot_obstacle"])},

@@ -177,7 +177,8 @@ def sample_neighbours(pos: np.ndarray, vision: np.ndarray) -> tuple[float, float
 
 def start_neighbours(s: Scenario) -> float:
     """``mean_neighbours`` of the scenario's placed robots, as sampled when they were placed (the
-    loader keeps it: a run's budget check and ``validate`` do not sample the swarm again)."""
+    loader keeps it: a run's budget check and ``validate`` do not sample the swarm again), or
+    sampled now when the loader's memory check did not need it (check_start_memory)."""
     if s._start_neighbours is None:
         s._start_neighbours = mean_neighbours(s.robot_table())
     return s._start_neighbours
@@ -228,6 +229,21 @@ def check_memory(s: Scenario, src: str, neighbours: float, steps: int, introspec
                                    f"than {name}; use {fix}, or raise world.max_memory_bytes")
 
 
+def check_start_memory(s: Scenario, src: str, table: RobotTable, steps: int) -> Optional[float]:
+    """check_memory for the placed robots; returns the start's neighbour sample, or None when it
+    was not needed: the estimate grows with the neighbours, so a run that fits even if every
+    robot saw every other fits with the sample too (the sample is then taken when asked for,
+    ``start_neighbours``). A run that may not fit is checked with the sample, as always."""
+    bound = float(max(len(table) - 1, 0))  # the sample's mean counts at most the n - 1 others
+    est = run_memory(s, bound, steps, introspection=False)
+    limit, _ = memory_budget(s)
+    if limit is None or est["robots"] + est["sight"] + est["recording"] <= limit:
+        return None
+    neighbours = mean_neighbours(table)
+    check_memory(s, src, neighbours, steps)
+    return neighbours
+
+
 def check_run(s: Scenario, *, steps: int, introspection: bool, duration: Optional[float] = None,
               python_controller: bool = False) -> dict:
     """Every budget a run must fit, with its own duration and introspection (``swarmnav.run``);
@@ -239,5 +255,5 @@ def check_run(s: Scenario, *, steps: int, introspection: bool, duration: Optiona
     return check_memory(s, src, start_neighbours(s), steps, introspection, terms)
 
 
-__all__ = ["MAX_ROBOTS", "check_memory", "check_recording", "check_robot_count", "check_run", "mean_neighbours",
+__all__ = ["MAX_ROBOTS", "check_memory", "check_recording", "check_robot_count", "check_run", "check_start_memory", "mean_neighbours",
            "recording_bytes", "run_memory", "sample_neighbours", "start_neighbours", "step_seconds", "steps_of"]

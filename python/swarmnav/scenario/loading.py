@@ -153,14 +153,12 @@ def _check(s: Scenario) -> None:
     check_targets(s, s.obstacle_specs(), src)
 
 
-def _place_and_check(s: Scenario, laid: Layout, starts: bool = True) -> tuple[RobotTable, float]:
-    """The seed's part: place the robots, check their starts (unless ``starts`` is False); returns
-    the robot table and the mean number of robots each has in sight at the start (the memory
-    estimate's sample)."""
+def _place_and_check(s: Scenario, laid: Layout, starts: bool = True) -> tuple[RobotTable, float | None]:
+    """The seed's part: place the robots, check their starts (unless ``starts`` is False) and the
+    run's memory; returns the robot table and the mean number of robots each has in sight at the
+    start (the memory estimate's sample; None when the check did not need it)."""
     src = s.source
     table = place_robots(s, s.obstacle_specs(), src, laid)
     if starts:
         check_starts(s, table)  # the engine's start-overlap check (World.check_start), nothing stepped
-    neighbours = estimates.mean_neighbours(table)
-    estimates.check_memory(s, src, neighbours, estimates.steps_of(s.world.duration, s.world.dt))
-    return table, neighbours
+    return table, estimates.check_start_memory(s, src, table, estimates.steps_of(s.world.duration, s.world.dt))

@@ -223,7 +223,8 @@ class Scenario(_Model):
 
     _source: str = PrivateAttr(default="<dict>")
     _table: Optional[RobotTable] = PrivateAttr(default=None)
-    # The mean number of robots in sight of each at the start, sampled with _table (estimates).
+    # The mean number of robots in sight of each at the start, sampled with _table (estimates);
+    # None until asked for when the loader's memory check did not need it.
     _start_neighbours: Optional[float] = PrivateAttr(default=None)
     # The document as it was checked (overrides applied, robot defaults not yet filled into the
     # groups): model_copy(update=...) changes it and checks it again.

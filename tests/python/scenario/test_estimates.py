@@ -231,3 +231,23 @@ def test_a_swarm_small_enough_to_count_whole_gives_the_sampled_figures(n):
     assert estimates.sample_neighbours(pos, vision) == _sampled_in_chunks(pos, vision, np.arange(n))  # bit for bit
     # Three in a row 1 m apart, seeing 1.5 m: the ends see one each, the middle two; every pair 1 m apart.
     assert estimates.sample_neighbours(np.array([[0.0, 0], [1, 0], [2, 0]]), np.full(3, 1.5)) == (4 / 3, 1.0)
+
+
+def test_the_start_sample_decides_only_when_the_bound_does_not_fit():
+    # 100 robots 5 m apart seeing 1 m: each sees none of the others (sight 0 bytes), while the
+    # bound of n - 1 = 99 others each would be 100 * 99 * 64 = 633,600 bytes of sight.
+    d = doc(count=100, columns=10, spacing=5.0)
+    d["robot"] = {"vision_radius": 1.0}
+    roomy = parse_scenario(d)
+    assert roomy._start_neighbours is None  # fits even if all saw all: no sample taken
+    assert estimates.start_neighbours(roomy) == 0.0  # sampled when asked for
+    steps = estimates.steps_of(3.0, 0.03)
+    need = sum(estimates.run_memory(roomy, 0.0, steps, False)[k] for k in ("robots", "sight", "recording"))
+    bound = sum(estimates.run_memory(roomy, 99.0, steps, False)[k] for k in ("robots", "sight", "recording"))
+    assert bound - need == 633_600
+    # A budget between the two: the bound does not fit, the sample does; the run is accepted.
+    between = parse_scenario({**d, "world": {**d["world"], "max_memory_bytes": need + 1000}})
+    assert between._start_neighbours == 0.0
+    # Below what the run needs: refused as before, with the sample's figures.
+    with pytest.raises(ScenarioError, match=r"world.max_memory_bytes = " + f"{need - 1:,}"):
+        parse_scenario({**d, "world": {**d["world"], "max_memory_bytes": need - 1}})
