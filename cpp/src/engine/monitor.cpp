@@ -58,7 +58,7 @@ void World::checkStart() const {
   }
 }
 
-void World::Impl::monitorRobot(int i, Scratch& s) {
+void World::Impl::monitorRobot(int i, Scratch& s, ObstacleWorld::Around* near) {
   const RobotDef& r = robots[i];
   const Vec2 qi = q(i);
   auto& st = overlaps[i];
@@ -93,11 +93,14 @@ void World::Impl::monitorRobot(int i, Scratch& s) {
   // Within the vision radius, and never less than the body: an overlap is seen whatever the robot sees.
   const double square = std::max(r.vision_radius, r.radius);
   const double reach_ro = std::max(monitor_bound_ro, 0.0) + r.radius;
-  if (reach_ro + ObstacleWorld::slack(std::abs(qi.x()) + std::abs(qi.y()) + square) < square)
+  if (near) obstacle_world.around(qi, r.vision_radius, *near);  // the pieces sensing will need
+  if (reach_ro + ObstacleWorld::slack(std::abs(qi.x()) + std::abs(qi.y()) + square) < square) {
     // Every piece that can come within the bound lies inside the square: test those alone.
-    obstacle_world.gatherWithin(qi, reach_ro, s.near);
-  else
+    if (near) obstacle_world.within(*near, reach_ro, s.near);  // the same pieces, one gather fewer
+    else obstacle_world.gatherWithin(qi, reach_ro, s.near);
+  } else {
     obstacle_world.gather(qi, square, s.near);
+  }
   for (int k : s.near) {
     const double gap = signedDistance(pieces[k], qi) - r.radius;
     ro = std::min(ro, gap);
@@ -113,12 +116,13 @@ void World::Impl::monitorRobot(int i, Scratch& s) {
   if (arrival[i] < 0 && (qi - r.target).norm() <= r.goal_radius) arrival[i] = step;
 }
 
-void World::Impl::monitorBlock(std::int64_t block_index, Scratch& s) {
+void World::Impl::monitorBlock(std::int64_t block_index, Scratch& s, std::vector<ObstacleWorld::Around>* arounds) {
   BlockSummary& blk = blocks[block_index];
   blk = BlockSummary{};
   const int lo = static_cast<int>(block_index * block), hi = std::min(n(), lo + static_cast<int>(block));
+  if (arounds && static_cast<int>(arounds->size()) < hi - lo) arounds->resize(hi - lo);
   for (int i = lo; i < hi; ++i) {
-    monitorRobot(i, s);
+    monitorRobot(i, s, arounds ? &(*arounds)[i - lo] : nullptr);
     blk.rr = std::min(blk.rr, clear_rr[i]);
     blk.ro = std::min(blk.ro, clear_ro[i]);
     blk.arrived += arrival[i] >= 0;

@@ -10,17 +10,17 @@
 
 namespace swarmnav {
 
-void World::Impl::senseRobot(int i, Scratch& s) {
-  senseTruth(i, s);
+void World::Impl::senseRobot(int i, Scratch& s, const ObstacleWorld::Around* near) {
+  senseTruth(i, s, near);
   if (models_on[i]) applySensorModel(i, s);
 }
 
-void World::Impl::senseTruth(int i, Scratch& s) {
+void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* given) {
   const RobotDef& r = robots[i];
   const Vec2 qi = q(i), pi = p(i);
   const double vision = r.vision_radius;
-  ObstacleWorld::Around& near = s.around;
-  obstacle_world.around(qi, vision, near);  // every piece a ray or a line of sight could hit
+  if (!given) obstacle_world.around(qi, vision, s.around);  // every piece a ray or a line of sight could hit
+  const ObstacleWorld::Around& near = given ? *given : s.around;
 
   // Every candidate of the 3×3 cells is written, and kept only if within vision: no branch to
   // mispredict per candidate. Then the line of sight thins the kept ones (visit order throughout).

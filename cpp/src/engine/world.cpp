@@ -224,10 +224,13 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
           for (std::int64_t blk = b; blk < e; ++blk) {
             const std::int64_t lo = blk * block, hi = std::min<std::int64_t>(n(), lo + block);
             const auto t0 = Clock::now();
-            if (monitor_first) monitorBlock(blk, s);
+            // The monitor gathers each robot's pieces within vision for the sensing that follows.
+            const bool share = monitor_first && !reuse;
+            if (monitor_first) monitorBlock(blk, s, share ? &s.block_around : nullptr);
             const auto t1 = Clock::now();
             if (!reuse) {
-              for (std::int64_t i = lo; i < hi; ++i) senseRobot(static_cast<int>(i), s);
+              for (std::int64_t i = lo; i < hi; ++i)
+                senseRobot(static_cast<int>(i), s, share ? &s.block_around[i - lo] : nullptr);
             }
             const auto t2 = Clock::now();
             if (!batch) {  // a batch controller decides after the loop, for everyone at once

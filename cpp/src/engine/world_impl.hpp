@@ -72,6 +72,7 @@ struct World::Impl {
   struct Scratch {
     std::vector<int> near, now;
     ObstacleWorld::Around around;
+    std::vector<ObstacleWorld::Around> block_around;  // a block's, from its monitor to its sensing
     std::vector<NeighbourReading> candidates;
     std::vector<Vec2> candidate_positions;
     std::vector<int> candidate_index;
@@ -169,16 +170,20 @@ struct World::Impl {
   Vec2 p(int i) const { return Vec2(vel[2 * i], vel[2 * i + 1]); }
 
   void start();
-  void senseRobot(int i, Scratch& s);
-  void senseTruth(int i, Scratch& s);
+  /// `near`, when given, is obstacle_world.around(q(i), vision radius) of this very state.
+  void senseRobot(int i, Scratch& s, const ObstacleWorld::Around* near = nullptr);
+  void senseTruth(int i, Scratch& s, const ObstacleWorld::Around* near);
   void castRays(int i, Scratch& s, const ObstacleWorld::Around& near);
   void applySensorModel(int i, Scratch& s);  // the sensor-model seam
   void startModels();
   void decideRobot(int i);
   void decideBatch();  // the batch controller's call, then its forces as the decisions
   void integrateRobot(int i);
-  void monitorRobot(int i, Scratch& s);
-  void monitorBlock(std::int64_t block_index, Scratch& s);
+  /// With `near`, robot i's pieces within its vision radius are gathered into *near (what its
+  /// sensing of the same state needs) and the obstacle clearance is read from them.
+  void monitorRobot(int i, Scratch& s, ObstacleWorld::Around* near = nullptr);
+  /// With `arounds`, robot lo + k's gather goes to (*arounds)[k] (the block's sensing reuses them).
+  void monitorBlock(std::int64_t block_index, Scratch& s, std::vector<ObstacleWorld::Around>* arounds = nullptr);
   /// The step's parallel loop, block by block: monitor the state (when a monitor is pending),
   /// then sense, decide and integrate. Throws only after the monitor is complete.
   /// tail: seconds of the serial monitor reduction and recording at its end.

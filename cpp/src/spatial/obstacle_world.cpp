@@ -216,17 +216,19 @@ void ObstacleWorld::gatherWithin(const Vec2& c, double reach, std::vector<int>& 
 void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
   out.origin = c;
   out.length = length;
+  out.one_list = false;
   out.items.clear();
   if (fixtures_.empty()) return;
   ensureIndex();
   const double base = std::abs(c.x()) + std::abs(c.y()) + length;
   const double m = slack(base);
   if (length + m <= cell_) {  // one cell list, already in ascending piece order
+    out.one_list = true;
     forEachCandidate(c, length, [&](const Item& it) {
       const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + length + m;
       if (dx * dx + dy * dy <= reach * reach)
         out.items.push_back({dx, dy, it.radius + slack(base + it.radius), it.lo_x - c.x() - m, it.lo_y - c.y() - m,
-                             it.hi_x - c.x() + m, it.hi_y - c.y() + m, it.fixture});
+                             it.hi_x - c.x() + m, it.hi_y - c.y() + m, it.fixture, it.radius, it.piece});
     });
     return;
   }
@@ -235,7 +237,21 @@ void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
   for (int k : order) {
     const Piece& p = pieces_[k];
     out.items.push_back({p.cx - c.x(), p.cy - c.y(), p.radius + slack(base + p.radius), p.lo_x - c.x() - m,
-                         p.lo_y - c.y() - m, p.hi_x - c.x() + m, p.hi_y - c.y() + m, p.fixture});
+                         p.lo_y - c.y() - m, p.hi_x - c.x() + m, p.hi_y - c.y() + m, p.fixture, p.radius, k});
+  }
+}
+
+void ObstacleWorld::within(const Around& a, double reach, std::vector<int>& out) const {
+  // gatherDisk's test with its slack: an item's (vx, vy) is the centre minus the origin, the very
+  // difference gatherDisk forms. When both queries read the one cell list of the origin's cell,
+  // the candidates are the same, and every piece that passes for `reach` passed for a.length.
+  const Vec2& c = a.origin;
+  const double m = slack(std::abs(c.x()) + std::abs(c.y()) + reach);
+  if (!a.one_list || reach > a.length || reach + m > cell_) return gatherDisk(c, reach, out);
+  out.clear();
+  for (const Around::Item& n : a.items) {
+    const double r = n.radius + reach + m;
+    if (n.vx * n.vx + n.vy * n.vy <= r * r) out.push_back(n.piece);
   }
 }
 

@@ -62,6 +62,8 @@ class ObstacleWorld {
       double reach;   // bounding-circle radius plus slack
       double lx, ly, hx, hy;  // Box2D's fat AABB relative to the origin, grown by the slack
       const b2Fixture* fixture;
+      double radius;  // bounding-circle radius (exact geometry), for within()
+      int piece;
       /// Whether the segment origin→e can meet the box (separating axes x, y and the segment's
       /// normal): false only when it surely cannot. Cuts long thin pieces, whose circle is loose.
       bool boxMayMeet(double ex, double ey) const {
@@ -73,12 +75,17 @@ class ObstacleWorld {
     };
     Vec2 origin{0.0, 0.0};
     double length = 0.0;       // the longest segment the items may be tested with
+    bool one_list = false;     // the items came from one cell list (around()'s usual case)
     std::vector<Item> items;   // ascending piece order
     bool empty() const { return items.empty(); }
   };
 
   /// Fills `out` with gatherDisk(c, length) and the relative data of each piece.
   void around(const Vec2& c, double length, Around& out) const;
+
+  /// The pieces of `a` that gatherWithin(a.origin, reach) reports, in the same order, by the same
+  /// test on the same numbers, for reach ≤ a.length: the monitor's query from sensing's gather.
+  void within(const Around& a, double reach, std::vector<int>& out) const;
 
   /// Whether the segment a.origin→to hits any piece of `a` (the answer of rayCast(...) <= 1 over
   /// them); `distance` = ‖to − origin‖ ≤ a.length.

@@ -153,6 +153,13 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
       for (int k = 0; k < rays; ++k) dirs[k] = Vec2(std::cos(2 * M_PI * k / rays), std::sin(2 * M_PI * k / rays));
       ObstacleWorld::Around around;
       index.around(c, r, around);
+      // The monitor's pieces read from sensing's: exactly gatherWithin's, for any reach up to r.
+      for (const double reach : {0.0, rng.uniform(0.0, r), r}) {
+        std::vector<int> from_around, direct;
+        index.within(around, reach, from_around);
+        index.gatherWithin(c, reach, direct);
+        ASSERT_EQ(from_around, direct) << "query " << q << " reach " << reach;
+      }
       std::vector<ObstacleReading> hits;
       index.castRing(around, dirs.data(), rays, hits);
       std::vector<double> ring(rays, 3.0);  // distance of each ray's hit (3: none)
