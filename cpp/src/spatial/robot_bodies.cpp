@@ -19,6 +19,13 @@ constexpr int kMinShards = 8, kMinShard = 16;
 /// proxies from 16 KB chunks of its own, so small worlds waste memory (at 10^6 robots: 0.25 GB
 /// less than shards of 128); their deeper trees cost a little time.
 constexpr int kLargeCrowd = 200000, kLargeShard = 512;
+/// The mirror's Box2D worlds measure in units of 8 m. Box2D grows each body's box in its tree by a
+/// fixed 0.1 unit and re-inserts the body once it leaves that box: in metres a robot left it every
+/// step or two; in 8 m units the margin is 0.8 m. A power of two scales float32 exactly, so every
+/// body, box and ray cast fraction is the one the metre world would give (a ray shorter than 2.8 mm,
+/// |r|² below Box2D's epsilon in these units, starts and ends inside the robot's own 1 cm body).
+constexpr float kUnit = 0.125f;
+b2Vec2 toMirror(double x, double y) { return b2Vec2(static_cast<float>(x) * kUnit, static_cast<float>(y) * kUnit); }
 
 /// The closest hit of a ray among the bodies, skipping the robot that casts it.
 struct ClosestBody : b2RayCastCallback {
@@ -44,12 +51,12 @@ void RobotBodies::create(const double* pos, const double* vel, const double* rad
     if (i % shard_ == 0) worlds_.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
     b2BodyDef bd;
     bd.type = b2_kinematicBody;
-    bd.position.Set(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1]));
-    bd.linearVelocity.Set(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1]));
+    bd.position = toMirror(pos[2 * i], pos[2 * i + 1]);
+    bd.linearVelocity = toMirror(vel[2 * i], vel[2 * i + 1]);
     bd.userData.pointer = static_cast<uintptr_t>(i);
     bodies_[i] = worlds_.back()->CreateBody(&bd);
     b2CircleShape shape;
-    shape.m_radius = static_cast<float>(radius[i]);
+    shape.m_radius = static_cast<float>(radius[i]) * kUnit;
     bodies_[i]->CreateFixture(&shape, 1.0f);
     body_radius_.push_back(shape.m_radius);
   }
@@ -65,10 +72,10 @@ void RobotBodies::sync(int w, const double* pos, const double* vel) {
   // than letting Box2D integrate: no island per body, no profiling timers per island.
   std::array<float, 4> box{1e30f, 1e30f, -1e30f, -1e30f};
   for (int i = lo; i < hi; ++i) {
-    const b2Vec2 at(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1]));
+    const b2Vec2 at = toMirror(pos[2 * i], pos[2 * i + 1]);
     bodies_[i]->SetTransform(at, 0.0f);
-    bodies_[i]->SetLinearVelocity(b2Vec2(static_cast<float>(vel[2 * i]), static_cast<float>(vel[2 * i + 1])));
-    const float r = body_radius_[i] * 1.001f + 1e-4f;  // a little wide: float rounding
+    bodies_[i]->SetLinearVelocity(toMirror(vel[2 * i], vel[2 * i + 1]));
+    const float r = body_radius_[i] * 1.001f + 1e-4f * kUnit;  // a little wide: float rounding
     box = {std::min(box[0], at.x - r), std::min(box[1], at.y - r), std::max(box[2], at.x + r), std::max(box[3], at.y + r)};
   }
   bounds_[w] = box;
@@ -78,16 +85,16 @@ void RobotBodies::sync(int w, const double* pos, const double* vel) {
 void RobotBodies::castRing(const Vec2& origin, const Vec2* dirs, int rays, double length, int self,
                            float* fraction) const {
   for (int k = 0; k < rays; ++k) fraction[k] = 2.0f;
-  const float lx = static_cast<float>(origin.x() - length), ly = static_cast<float>(origin.y() - length);
-  const float hx = static_cast<float>(origin.x() + length), hy = static_cast<float>(origin.y() + length);
-  const b2Vec2 from(static_cast<float>(origin.x()), static_cast<float>(origin.y()));
+  const b2Vec2 lo = toMirror(origin.x() - length, origin.y() - length), hi = toMirror(origin.x() + length, origin.y() + length);
+  const float lx = lo.x, ly = lo.y, hx = hi.x, hy = hi.y;
+  const b2Vec2 from = toMirror(origin.x(), origin.y());
   for (std::size_t w = 0; w < worlds_.size(); ++w) {
     const auto& b = bounds_[w];
     if (b[0] > hx || b[1] > hy || b[2] < lx || b[3] < ly) continue;  // no body of this shard within reach
     for (int k = 0; k < rays; ++k) {
       const Vec2 end = origin + dirs[k] * length;
       ClosestBody hit(self);
-      worlds_[w]->RayCast(&hit, from, b2Vec2(static_cast<float>(end.x()), static_cast<float>(end.y())));
+      worlds_[w]->RayCast(&hit, from, toMirror(end.x(), end.y()));
       fraction[k] = std::min(fraction[k], hit.best);
     }
   }
@@ -96,7 +103,7 @@ void RobotBodies::castRing(const Vec2& origin, const Vec2* dirs, int rays, doubl
 std::vector<double> RobotBodies::positions() const {
   std::vector<double> out;
   out.reserve(2 * bodies_.size());
-  for (const b2Body* b : bodies_) out.insert(out.end(), {b->GetPosition().x, b->GetPosition().y});
+  for (const b2Body* b : bodies_) out.insert(out.end(), {b->GetPosition().x / kUnit, b->GetPosition().y / kUnit});
   return out;
 }
 

@@ -13,6 +13,7 @@
 
 #include "spatial/neighbour_grid.hpp"
 #include "spatial/obstacle_world.hpp"
+#include "spatial/robot_bodies.hpp"
 #include "support/rng.hpp"
 
 using namespace swarmnav;
@@ -199,6 +200,68 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
         }
         ASSERT_EQ(index.blocked(around, end, (end - c).norm()), blocked) << "query " << q << " ray " << k;
       }
+    }
+  }
+}
+
+TEST(RobotBodies, CastsGiveTheFractionsOfAWorldInMetres) {
+  // The mirror keeps its bodies in its own units (robot_bodies.cpp); every fraction must be the
+  // one of plain Box2D bodies in metres at the float32 of the same state. 300 robots (several
+  // mirror worlds), near the origin and 900 km away, each state twice (moved between).
+  Rng rng{11};
+  for (double offset : {0.0, 9e5}) {
+    SCOPED_TRACE(offset);
+    const int n = 300;
+    std::vector<double> pos(2 * n), vel(2 * n, 0.0), radius(n);
+    for (int i = 0; i < n; ++i) {
+      pos[2 * i] = offset + rng.uniform(-25, 25), pos[2 * i + 1] = rng.uniform(-25, 25);
+      radius[i] = rng.uniform(0.01, 0.6);
+    }
+    RobotBodies bodies;
+    bodies.create(pos.data(), vel.data(), radius.data(), n);
+    for (int round = 0; round < 2; ++round) {
+      if (round == 1) {
+        for (double& v : pos) v += rng.uniform(-0.3, 0.3);
+        for (int w = 0; w < bodies.shards(); ++w) bodies.sync(w, pos.data(), vel.data());
+      }
+      b2World ref(b2Vec2(0, 0));
+      for (int i = 0; i < n; ++i) {
+        b2BodyDef bd;
+        bd.type = b2_kinematicBody;
+        bd.position.Set(static_cast<float>(pos[2 * i]), static_cast<float>(pos[2 * i + 1]));
+        bd.userData.pointer = static_cast<uintptr_t>(i);
+        b2CircleShape c;
+        c.m_radius = static_cast<float>(radius[i]);
+        ref.CreateBody(&bd)->CreateFixture(&c, 1.0f);
+      }
+      for (int q = 0; q < 200; ++q) {
+        const int self = static_cast<int>(rng.next() % n);
+        const Vec2 from(pos[2 * self], pos[2 * self + 1]);
+        const double length = rng.uniform(0.5, 12.0);
+        const int rays = 3 + static_cast<int>(rng.next() % 40);
+        std::vector<Vec2> dirs(rays);
+        for (int k = 0; k < rays; ++k) dirs[k] = Vec2(std::cos(2 * M_PI * k / rays), std::sin(2 * M_PI * k / rays));
+        std::vector<float> got(rays);
+        bodies.castRing(from, dirs.data(), rays, length, self, got.data());
+        for (int k = 0; k < rays; ++k) {
+          struct Closest : b2RayCastCallback {
+            uintptr_t self;
+            float best = 2.0f;
+            float ReportFixture(b2Fixture* f, const b2Vec2&, const b2Vec2&, float fraction) override {
+              if (f->GetBody()->GetUserData().pointer == self) return -1.0f;
+              best = std::min(best, fraction);
+              return fraction;
+            }
+          } want;
+          want.self = static_cast<uintptr_t>(self);
+          const Vec2 end = from + dirs[k] * length;
+          ref.RayCast(&want, b2Vec2(static_cast<float>(from.x()), static_cast<float>(from.y())),
+                      b2Vec2(static_cast<float>(end.x()), static_cast<float>(end.y())));
+          ASSERT_EQ(got[k], want.best) << "round " << round << " query " << q << " ray " << k;
+        }
+      }
+      const std::vector<double> at = bodies.positions();
+      for (int c = 0; c < 2 * n; ++c) ASSERT_EQ(at[c], static_cast<double>(static_cast<float>(pos[c]))) << c;
     }
   }
 }
