@@ -39,8 +39,24 @@ void SensedMap::raise(int x, int y, std::uint8_t to) {
   }
 }
 
+bool SensedMap::recentWall(int x, int y) {
+  if (recent_count_ == 0) recent_base_x_ = x, recent_base_y_ = y;
+  const std::int64_t dx = std::int64_t{x} - recent_base_x_, dy = std::int64_t{y} - recent_base_y_;
+  if (dx < INT16_MIN || dx > INT16_MAX || dy < INT16_MIN || dy > INT16_MAX) return false;  // 16 km off
+  const std::uint32_t packed = static_cast<std::uint32_t>(static_cast<std::uint16_t>(dx)) << 16 |
+                               static_cast<std::uint16_t>(dy);
+  bool seen = false;
+  for (int e = 0; e < kRecent; ++e) seen |= (recent_walls_[e] == packed) & (e < recent_count_);
+  if (seen) return true;
+  recent_walls_[recent_next_] = packed;
+  recent_next_ = static_cast<std::uint8_t>((recent_next_ + 1) % kRecent);
+  if (recent_count_ < kRecent) ++recent_count_;
+  return false;
+}
+
 bool SensedMap::addHit(const Vec2& point) {
   const int cx = cellOf(point.x()), cy = cellOf(point.y());
+  if (recentWall(cx, cy)) return false;  // and if not, it is one of them now: a wall either way
   if (levelAt(cx, cy) == kWall) return false;
   ++walls_;
   for (int dy = -2; dy <= 2; ++dy)

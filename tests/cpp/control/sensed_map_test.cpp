@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "swarmnav/control/make_way.hpp"
 #include "swarmnav/control/sensed_map.hpp"
@@ -24,6 +25,33 @@ TEST(SensedMap, AHitClosesItsCellAndTheEightAround) {
   EXPECT_EQ(m.level(Vec2(0.75, 1.75)), SensedMap::kClosed);  // cell (1, 3): a diagonal neighbour
   EXPECT_EQ(m.level(Vec2(2.25, 1.25)), SensedMap::kNear);    // two cells off
   EXPECT_EQ(m.level(Vec2(2.75, 1.25)), 0);                   // three cells off: untouched
+}
+
+TEST(SensedMap, AHitIsNewExactlyWhenItsCellWasNoWallBefore) {
+  // Against a plain set of wall cells: hits that come back to recent cells, hits that cycle over
+  // more cells than the map keeps at hand, the cell just below the origin (-1, -1), and cells
+  // 20 km away from the first one (beyond the recent cells' 16-bit offsets).
+  SensedMap m(0.5);
+  std::set<std::pair<int, int>> walls;
+  std::uint64_t state = 12345;
+  auto next = [&] { return state = state * 6364136223846793005ull + 1442695040888963407ull, state >> 33; };
+  for (int k = 0; k < 4000; ++k) {
+    const std::uint64_t u = next();
+    Vec2 p;
+    if (k % 97 == 0) p = Vec2(-0.2, -0.3);                                    // cell (-1, -1)
+    else if (k % 31 == 0) p = Vec2(2e4 + 0.5 * (u % 7), -2e4 + 0.5 * (u % 5));  // 40,000 cells off
+    else p = Vec2(0.5 * static_cast<double>(u % 9) - 2.0 + 0.1, 0.5 * static_cast<double>((u >> 8) % 5) + 0.1);
+    const std::pair<int, int> cell(static_cast<int>(std::floor(p.x() / 0.5)), static_cast<int>(std::floor(p.y() / 0.5)));
+    ASSERT_EQ(m.addHit(p), walls.insert(cell).second) << "hit " << k << " at (" << p.x() << ", " << p.y() << ")";
+    ASSERT_EQ(m.level(p), SensedMap::kWall);
+  }
+  EXPECT_EQ(m.wallCells(), static_cast<int>(walls.size()));
+  // A cell never hit is no wall, even where a recent cell's offset would read 0 (the first cell).
+  SensedMap fresh(0.5);
+  EXPECT_TRUE(fresh.addHit(Vec2(3.1, 3.1)));
+  EXPECT_TRUE(fresh.addHit(Vec2(-0.1, -0.1)));
+  EXPECT_FALSE(fresh.addHit(Vec2(3.2, 3.2)));
+  EXPECT_EQ(fresh.wallCells(), 2);
 }
 
 TEST(SensedMap, StraightSegmentsAreOpenUntilTheyCrossAClosedCell) {

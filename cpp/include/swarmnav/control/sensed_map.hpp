@@ -73,6 +73,8 @@ class SensedMap {
   }
   void raise(int x, int y, std::uint8_t to);
   void grow();
+  /// Whether cell (x, y) is among the recent wall cells; if not, it becomes one (addHit makes it a wall).
+  bool recentWall(int x, int y);
 
   double cell_;
   // The known cells, an open-addressing table with linear probing (a robot's map is small and
@@ -85,6 +87,15 @@ class SensedMap {
   int cells_ = 0;
   int walls_ = 0;
   int lo_x_ = 0, lo_y_ = 0, hi_x_ = -1, hi_y_ = -1;  // bounds of the known cells
+  // The wall cells hit last, kept beside the robot's memory: a robot's rays mostly hit the cells
+  // they hit a step before, and a cell once a wall stays one, so a hit found here is answered
+  // without the table's probe (a cache miss of its own: every robot's table lies elsewhere).
+  // 16 cells, each as 16-bit offsets from the first one kept (64 bytes a robot: 16 cells catch
+  // nearly twice the probes that 4 do), filled round-robin; the first recent_count_ hold cells.
+  static constexpr int kRecent = 16;
+  std::uint32_t recent_walls_[kRecent] = {};
+  int recent_base_x_ = 0, recent_base_y_ = 0;
+  std::uint8_t recent_count_ = 0, recent_next_ = 0;
 };
 
 }  // namespace swarmnav
