@@ -15,10 +15,11 @@ constexpr int kMirrorShard = 128;  // 64: 2 % faster at 1e4 robots, 40 MB more a
 /// Small crowds are split into at least 8 shards (of at least 16 bodies): their commit is mostly
 /// the mirror, and one shard of 100 bodies would leave a second thread nothing to do.
 constexpr int kMinShards = 8, kMinShard = 16;
-/// Very large crowds in shards of 512: each Box2D world carves its bodies, fixtures, shapes and
-/// proxies from 16 KB chunks of its own, so small worlds waste memory (at 10^6 robots: 0.25 GB
-/// less than shards of 128); their deeper trees cost a little time.
-constexpr int kLargeCrowd = 200000, kLargeShard = 512;
+/// Very large crowds in shards of 8,192: each Box2D world carves its bodies, fixtures, shapes and
+/// proxies from 16 KB chunks of its own, so small worlds waste memory (at 10^6 robots, peak RSS:
+/// 2.99e9 bytes with shards of 512, 2.93e9 with 2,048, 2.92e9 with 8,192); a deeper tree costs
+/// little now that bodies are rarely re-inserted (kUnit below).
+constexpr int kLargeCrowd = 200000, kLargeShard = 8192;
 /// The mirror's Box2D worlds measure in units of 8 m. Box2D grows each body's box in its tree by a
 /// fixed 0.1 unit and re-inserts the body once it leaves that box: in metres a robot left it every
 /// step or two; in 8 m units the margin is 0.8 m. A power of two scales float32 exactly, so every
