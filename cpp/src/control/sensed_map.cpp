@@ -6,30 +6,32 @@
 namespace swarmnav {
 
 void SensedMap::grow() {
-  std::vector<std::uint64_t> keys = std::move(keys_);
-  std::vector<std::uint8_t> slots = std::move(slots_);
-  const std::size_t size = keys.empty() ? 32 : 2 * keys.size();
-  keys_.assign(size, 0);
-  slots_.assign(size, 0);
-  for (std::size_t i = 0; i < keys.size(); ++i)
-    if (slots[i] != 0) {
-      const std::size_t j = slotOf(keys[i]);
-      keys_[j] = keys[i];
-      slots_[j] = slots[i];
+  const std::vector<std::uint64_t> old = std::move(table_);
+  const std::size_t old_capacity = capacity_;
+  const std::uint8_t* old_slots = reinterpret_cast<const std::uint8_t*>(old.data() + old_capacity);
+  capacity_ = old_capacity == 0 ? 32 : static_cast<std::uint32_t>(2 * old_capacity);
+  table_.assign(capacity_ + capacity_ / 8, 0);
+  std::uint8_t* slots = slotBytes();
+  for (std::size_t i = 0; i < old_capacity; ++i)
+    if (old_slots[i] != 0) {
+      const std::size_t j = slotOf(old[i]);
+      table_[j] = old[i];
+      slots[j] = old_slots[i];
     }
 }
 
 void SensedMap::raise(int x, int y, std::uint8_t to) {
   const std::uint64_t k = key(x, y);
-  if (keys_.empty()) grow();
+  if (capacity_ == 0) grow();
   std::size_t i = slotOf(k);
-  if (slots_[i] == 0) {  // a new cell
-    if (4 * (static_cast<std::size_t>(cells_) + 1) > 3 * keys_.size()) grow(), i = slotOf(k);
-    keys_[i] = k;
-    slots_[i] = tagOf(mix(k));
+  if (slotBytes()[i] == 0) {  // a new cell
+    if (4 * (static_cast<std::size_t>(cells_) + 1) > 3 * static_cast<std::size_t>(capacity_)) grow(), i = slotOf(k);
+    table_[i] = k;
+    slotBytes()[i] = tagOf(mix(k));
     ++cells_;
   }
-  slots_[i] = static_cast<std::uint8_t>((slots_[i] & kTagMask) | std::max(levelOfSlot(slots_[i]), to));  // to >= kNear
+  std::uint8_t& slot = slotBytes()[i];
+  slot = static_cast<std::uint8_t>((slot & kTagMask) | std::max(levelOfSlot(slot), to));  // to >= kNear
   if (hi_x_ < lo_x_) {
     lo_x_ = hi_x_ = x;
     lo_y_ = hi_y_ = y;
@@ -172,12 +174,13 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   thread_local PlanScratch s;
   s.begin(static_cast<std::size_t>(cells));
   // The known cells into the box (order-independent: each cell gets its own level).
-  for (std::size_t k = 0; k < keys_.size(); ++k) {
-    if (slots_[k] == 0) continue;
-    const int x = keyX(keys_[k]), y = keyY(keys_[k]);
+  const std::uint8_t* slots = slotBytes();
+  for (std::size_t k = 0; k < capacity_; ++k) {
+    if (slots[k] == 0) continue;
+    const int x = keyX(table_[k]), y = keyY(table_[k]);
     if (x < lx || x > hx || y < ly || y > hy) continue;
     const std::size_t i = static_cast<std::size_t>(y - ly) * w + (x - lx);
-    s.level[i] = levelOfSlot(slots_[k]), s.level_stamp[i] = s.stamp;
+    s.level[i] = levelOfSlot(slots[k]), s.level_stamp[i] = s.stamp;
   }
   const auto centre = [&](int i) { return Vec2((lx + i % w + 0.5) * cell_, (ly + i / w + 0.5) * cell_); };
   const double reach = std::max(goal_radius * 0.6, 0.5 * cell_);

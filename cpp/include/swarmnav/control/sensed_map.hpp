@@ -51,13 +51,18 @@ class SensedMap {
   /// A slot's byte holds its level and 6 bits of its key's hash: the probe reads a key only when
   /// those match (each key read is a cache miss of its own).
   std::size_t slotOf(std::uint64_t k) const {
-    const std::size_t mask = keys_.size() - 1;
+    const std::size_t mask = capacity_ - 1;
     const std::uint64_t h = mix(k);
     const std::uint8_t tag = tagOf(h);
+    const std::uint64_t* keys = table_.data();
+    const std::uint8_t* slots = slotBytes();
     std::size_t i = static_cast<std::size_t>(h) & mask;
-    while (slots_[i] != 0 && ((slots_[i] & kTagMask) != tag || keys_[i] != k)) i = (i + 1) & mask;
+    while (slots[i] != 0 && ((slots[i] & kTagMask) != tag || keys[i] != k)) i = (i + 1) & mask;
     return i;
   }
+  // The table is one block: capacity_ keys, then capacity_ slot bytes (capacity_ / 8 words).
+  const std::uint8_t* slotBytes() const { return reinterpret_cast<const std::uint8_t*>(table_.data() + capacity_); }
+  std::uint8_t* slotBytes() { return reinterpret_cast<std::uint8_t*>(table_.data() + capacity_); }
   static constexpr std::uint8_t kLevelMask = 3, kTagMask = 0xfc;
   static std::uint8_t tagOf(std::uint64_t h) { return static_cast<std::uint8_t>(h >> 56) & kTagMask; }
   static std::uint8_t levelOfSlot(std::uint8_t slot) { return slot & kLevelMask; }
@@ -69,7 +74,7 @@ class SensedMap {
   }
   std::uint8_t levelAt(int x, int y) const {
     if (x < lo_x_ || x > hi_x_ || y < lo_y_ || y > hi_y_) return 0;  // also when nothing is known
-    return levelOfSlot(slots_[slotOf(key(x, y))]);
+    return levelOfSlot(slotBytes()[slotOf(key(x, y))]);
   }
   void raise(int x, int y, std::uint8_t to);
   void grow();
@@ -81,9 +86,9 @@ class SensedMap {
   // there are many robots: 9 bytes a slot, at most 3/4 full, instead of a heap node per cell).
   // A slot's byte is its cell's level (low 2 bits) and its hash tag; 0 marks an empty slot (every
   // known cell has a level of at least kNear). Only looked up, and iterated where the order does
-  // not matter.
-  std::vector<std::uint64_t> keys_;
-  std::vector<std::uint8_t> slots_;
+  // not matter. Keys and slot bytes share one vector (one header a robot, not two).
+  std::vector<std::uint64_t> table_;
+  std::uint32_t capacity_ = 0;  // slots: a power of two (0: no table yet)
   int cells_ = 0;
   int walls_ = 0;
   int lo_x_ = 0, lo_y_ = 0, hi_x_ = -1, hi_y_ = -1;  // bounds of the known cells
