@@ -42,17 +42,16 @@ void SensedMap::raise(int x, int y, std::uint8_t to) {
 }
 
 bool SensedMap::recentWall(int x, int y) {
-  if (recent_count_ == 0) recent_base_x_ = x, recent_base_y_ = y;
+  if (!recent_based_) recent_base_x_ = x, recent_base_y_ = y, recent_based_ = true;
   const std::int64_t dx = std::int64_t{x} - recent_base_x_, dy = std::int64_t{y} - recent_base_y_;
-  if (dx < INT16_MIN || dx > INT16_MAX || dy < INT16_MIN || dy > INT16_MAX) return false;  // 16 km off
+  if (dx <= INT16_MIN || dx > INT16_MAX || dy <= INT16_MIN || dy > INT16_MAX) return false;  // 16 km off
   const std::uint32_t packed = static_cast<std::uint32_t>(static_cast<std::uint16_t>(dx)) << 16 |
                                static_cast<std::uint16_t>(dy);
   bool seen = false;
-  for (int e = 0; e < kRecent; ++e) seen |= (recent_walls_[e] == packed) & (e < recent_count_);
+  for (std::uint32_t e : recent_walls_) seen |= e == packed;
   if (seen) return true;
   recent_walls_[recent_next_] = packed;
   recent_next_ = static_cast<std::uint8_t>((recent_next_ + 1) % kRecent);
-  if (recent_count_ < kRecent) ++recent_count_;
   return false;
 }
 

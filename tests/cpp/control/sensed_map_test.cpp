@@ -51,7 +51,11 @@ TEST(SensedMap, AHitIsNewExactlyWhenItsCellWasNoWallBefore) {
   EXPECT_TRUE(fresh.addHit(Vec2(3.1, 3.1)));
   EXPECT_TRUE(fresh.addHit(Vec2(-0.1, -0.1)));
   EXPECT_FALSE(fresh.addHit(Vec2(3.2, 3.2)));
-  EXPECT_EQ(fresh.wallCells(), 2);
+  // Nor the cell 32,768 cells below and left of the first (the offsets an empty entry holds).
+  const Vec2 far((6 - 32768) * 0.5 + 0.1, (6 - 32768) * 0.5 + 0.1);
+  EXPECT_TRUE(fresh.addHit(far));
+  EXPECT_FALSE(fresh.addHit(far));
+  EXPECT_EQ(fresh.wallCells(), 3);
 }
 
 TEST(SensedMap, StraightSegmentsAreOpenUntilTheyCrossAClosedCell) {

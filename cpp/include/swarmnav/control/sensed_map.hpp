@@ -2,6 +2,7 @@
 /// @file sensed_map.hpp
 /// A robot's own map of what its rays have hit (memory, SPEC section 3: nothing it did not sense),
 /// and the shortest way to its goal over that map with every unseen cell assumed free.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -96,11 +97,19 @@ class SensedMap {
   // they hit a step before, and a cell once a wall stays one, so a hit found here is answered
   // without the table's probe (a cache miss of its own: every robot's table lies elsewhere).
   // 16 cells, each as 16-bit offsets from the first one kept (64 bytes a robot: 16 cells catch
-  // nearly twice the probes that 4 do), filled round-robin; the first recent_count_ hold cells.
+  // nearly twice the probes that 4 do), filled round-robin. An empty entry holds offsets
+  // (−32768, −32768), which no kept cell has, so the test is 16 plain compares.
   static constexpr int kRecent = 16;
-  std::uint32_t recent_walls_[kRecent] = {};
+  static constexpr std::uint32_t kNoCell = 0x80008000u;
+  static constexpr std::array<std::uint32_t, kRecent> noCells() {
+    std::array<std::uint32_t, kRecent> a{};
+    for (auto& e : a) e = kNoCell;
+    return a;
+  }
+  std::array<std::uint32_t, kRecent> recent_walls_ = noCells();
   int recent_base_x_ = 0, recent_base_y_ = 0;
-  std::uint8_t recent_count_ = 0, recent_next_ = 0;
+  bool recent_based_ = false;
+  std::uint8_t recent_next_ = 0;
 };
 
 }  // namespace swarmnav
