@@ -8,30 +8,32 @@ namespace swarmnav {
 void SensedMap::grow() {
   const std::vector<std::uint64_t> old = std::move(table_);
   const std::size_t old_capacity = capacity_;
-  const std::uint8_t* old_slots = reinterpret_cast<const std::uint8_t*>(old.data() + old_capacity);
-  capacity_ = old_capacity == 0 ? 32 : static_cast<std::uint32_t>(2 * old_capacity);
-  table_.assign(capacity_ + capacity_ / 8, 0);
-  std::uint8_t* slots = slotBytes();
+  const std::uint8_t* old_slots = reinterpret_cast<const std::uint8_t*>(old.data() + 3 * old_capacity);
+  capacity_ = old_capacity == 0 ? 8 : static_cast<std::uint32_t>(2 * old_capacity);
+  table_.assign(3 * capacity_ + capacity_ / 8, 0);
   for (std::size_t i = 0; i < old_capacity; ++i)
     if (old_slots[i] != 0) {
       const std::size_t j = slotOf(old[i]);
       table_[j] = old[i];
-      slots[j] = old_slots[i];
+      levelWords(j)[0] = old[old_capacity + 2 * i], levelWords(j)[1] = old[old_capacity + 2 * i + 1];
+      slotBytes()[j] = old_slots[i];
     }
 }
 
 void SensedMap::raise(int x, int y, std::uint8_t to) {
-  const std::uint64_t k = key(x, y);
+  const std::uint64_t k = key(tileOf(x), tileOf(y));
   if (capacity_ == 0) grow();
   std::size_t i = slotOf(k);
-  if (slotBytes()[i] == 0) {  // a new cell
-    if (4 * (static_cast<std::size_t>(cells_) + 1) > 3 * static_cast<std::size_t>(capacity_)) grow(), i = slotOf(k);
+  if (slotBytes()[i] == 0) {  // a new tile
+    if (4 * (static_cast<std::size_t>(tiles_) + 1) > 3 * static_cast<std::size_t>(capacity_)) grow(), i = slotOf(k);
     table_[i] = k;
     slotBytes()[i] = tagOf(mix(k));
-    ++cells_;
+    ++tiles_;
   }
-  std::uint8_t& slot = slotBytes()[i];
-  slot = static_cast<std::uint8_t>((slot & kTagMask) | std::max(levelOfSlot(slot), to));  // to >= kNear
+  const int bit = cellBit(x, y);
+  std::uint64_t& word = levelWords(i)[bit >> 6];
+  const std::uint64_t level = (word >> (bit & 63)) & 3;
+  if (to > level) word = (word & ~(std::uint64_t{3} << (bit & 63))) | (std::uint64_t{to} << (bit & 63));  // to >= kNear
   if (hi_x_ < lo_x_) {
     lo_x_ = hi_x_ = x;
     lo_y_ = hi_y_ = y;
@@ -72,7 +74,7 @@ bool SensedMap::segmentOpen(const Vec2& a, const Vec2& b) const {
   // Samples every quarter cell, so the segment cannot slip between two closed cells. A closed
   // stretch at the very start (within two cells of a, no wall cell but a's own) is allowed: the
   // robot may stand next to a wall, and may leave it, but not look through it.
-  if (cells_ == 0) return true;
+  if (tiles_ == 0) return true;
   const double length = (b - a).norm();
   const int n = std::max(1, static_cast<int>(std::ceil(length / (0.25 * cell_))));
   // Only the samples inside the known cells' box can meet a closed cell; the ones before it are
@@ -176,10 +178,15 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   const std::uint8_t* slots = slotBytes();
   for (std::size_t k = 0; k < capacity_; ++k) {
     if (slots[k] == 0) continue;
-    const int x = keyX(table_[k]), y = keyY(table_[k]);
-    if (x < lx || x > hx || y < ly || y > hy) continue;
-    const std::size_t i = static_cast<std::size_t>(y - ly) * w + (x - lx);
-    s.level[i] = levelOfSlot(slots[k]), s.level_stamp[i] = s.stamp;
+    const int tx = keyX(table_[k]) * kTile, ty = keyY(table_[k]) * kTile;
+    if (tx + kTile - 1 < lx || tx > hx || ty + kTile - 1 < ly || ty > hy) continue;
+    for (int c = 0; c < kTile * kTile; ++c) {
+      const int level = static_cast<int>((levelWords(k)[c >> 5] >> (2 * (c & 31))) & 3);
+      const int x = tx + c % kTile, y = ty + c / kTile;
+      if (level == 0 || x < lx || x > hx || y < ly || y > hy) continue;
+      const std::size_t i = static_cast<std::size_t>(y - ly) * w + (x - lx);
+      s.level[i] = static_cast<std::uint8_t>(level), s.level_stamp[i] = s.stamp;
+    }
   }
   const auto centre = [&](int i) { return Vec2((lx + i % w + 0.5) * cell_, (ly + i / w + 0.5) * cell_); };
   const double reach = std::max(goal_radius * 0.6, 0.5 * cell_);

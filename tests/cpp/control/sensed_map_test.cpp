@@ -46,6 +46,17 @@ TEST(SensedMap, AHitIsNewExactlyWhenItsCellWasNoWallBefore) {
     ASSERT_EQ(m.level(p), SensedMap::kWall);
   }
   EXPECT_EQ(m.wallCells(), static_cast<int>(walls.size()));
+  // Every cell's level is the highest its walls give it: 3 on a wall, 2 next to one, 1 two cells
+  // off (the window spans tile borders at x = -8, 0 and y = 0, 8).
+  for (int y = -5; y <= 9; ++y)
+    for (int x = -10; x <= 7; ++x) {
+      int want = 0;
+      for (const auto& [wx, wy] : walls) {
+        const int ring = std::max(std::abs(x - wx), std::abs(y - wy));
+        want = std::max(want, ring == 0 ? 3 : ring == 1 ? 2 : ring == 2 ? 1 : 0);
+      }
+      ASSERT_EQ(m.level(Vec2((x + 0.5) * 0.5, (y + 0.5) * 0.5)), want) << "cell (" << x << ", " << y << ")";
+    }
   // A cell never hit is no wall, even where a recent cell's offset would read 0 (the first cell).
   SensedMap fresh(0.5);
   EXPECT_TRUE(fresh.addHit(Vec2(3.1, 3.1)));

@@ -20,7 +20,7 @@ class SensedMap {
 
   explicit SensedMap(double cell = 0.5) : cell_(cell) {}
   double cell() const { return cell_; }
-  bool empty() const { return cells_ == 0; }
+  bool empty() const { return tiles_ == 0; }
   /// Number of wall cells; grows whenever a ray hits a cell never hit before.
   int wallCells() const { return walls_; }
 
@@ -48,9 +48,13 @@ class SensedMap {
   }
   static int keyX(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k >> 32)); }
   static int keyY(std::uint64_t k) { return static_cast<std::int32_t>(static_cast<std::uint32_t>(k & 0xffffffffu)); }
-  /// Slot of the table where key k is, or the empty slot where it would go (table not empty).
-  /// A slot's byte holds its level and 6 bits of its key's hash: the probe reads a key only when
-  /// those match (each key read is a cache miss of its own).
+  // Cells are kept in tiles of 8 × 8, each tile's 64 levels in two 64-bit words (2 bits a cell):
+  // the 5 × 5 cells a new wall raises lie in at most 4 tiles, one probe each instead of 25.
+  static constexpr int kTile = 8;
+  static int tileOf(int v) { return v >= 0 ? v / kTile : -((-(v + 1)) / kTile) - 1; }  // floor(v / 8)
+  /// Slot of the table where tile key k is, or the empty slot where it would go (table not empty).
+  /// A slot's byte holds 7 bits of its key's hash over a low 1 (0: an empty slot): the probe reads
+  /// a key only when those match (each key read is a cache miss of its own).
   std::size_t slotOf(std::uint64_t k) const {
     const std::size_t mask = capacity_ - 1;
     const std::uint64_t h = mix(k);
@@ -58,16 +62,19 @@ class SensedMap {
     const std::uint64_t* keys = table_.data();
     const std::uint8_t* slots = slotBytes();
     std::size_t i = static_cast<std::size_t>(h) & mask;
-    while (slots[i] != 0 && ((slots[i] & kTagMask) != tag || keys[i] != k)) i = (i + 1) & mask;
+    while (slots[i] != 0 && (slots[i] != tag || keys[i] != k)) i = (i + 1) & mask;
     return i;
   }
-  // The table is one block: capacity_ keys, then capacity_ slot bytes (capacity_ / 8 words).
-  const std::uint8_t* slotBytes() const { return reinterpret_cast<const std::uint8_t*>(table_.data() + capacity_); }
-  std::uint8_t* slotBytes() { return reinterpret_cast<std::uint8_t*>(table_.data() + capacity_); }
-  static constexpr std::uint8_t kLevelMask = 3, kTagMask = 0xfc;
-  static std::uint8_t tagOf(std::uint64_t h) { return static_cast<std::uint8_t>(h >> 56) & kTagMask; }
-  static std::uint8_t levelOfSlot(std::uint8_t slot) { return slot & kLevelMask; }
-  static std::uint64_t mix(std::uint64_t k) {  // murmur3's finaliser: neighbouring cells spread out
+  // The table is one block: capacity_ tile keys, then 2 level words a tile, then capacity_ slot
+  // bytes (capacity_ / 8 words).
+  const std::uint64_t* levelWords(std::size_t slot) const { return table_.data() + capacity_ + 2 * slot; }
+  std::uint64_t* levelWords(std::size_t slot) { return table_.data() + capacity_ + 2 * slot; }
+  const std::uint8_t* slotBytes() const { return reinterpret_cast<const std::uint8_t*>(table_.data() + 3 * capacity_); }
+  std::uint8_t* slotBytes() { return reinterpret_cast<std::uint8_t*>(table_.data() + 3 * capacity_); }
+  static std::uint8_t tagOf(std::uint64_t h) { return static_cast<std::uint8_t>((h >> 56) | 1); }  // never 0
+  /// The first of cell (x, y)'s two level bits in its tile's two words (word bit / 64, shift bit % 64).
+  static int cellBit(int x, int y) { return 2 * ((y - tileOf(y) * kTile) * kTile + (x - tileOf(x) * kTile)); }
+  static std::uint64_t mix(std::uint64_t k) {  // murmur3's finaliser: neighbouring tiles spread out
     k ^= k >> 33;
     k *= 0xff51afd7ed558ccdull;
     k ^= k >> 33;
@@ -75,7 +82,10 @@ class SensedMap {
   }
   std::uint8_t levelAt(int x, int y) const {
     if (x < lo_x_ || x > hi_x_ || y < lo_y_ || y > hi_y_) return 0;  // also when nothing is known
-    return levelOfSlot(slotBytes()[slotOf(key(x, y))]);
+    const std::size_t i = slotOf(key(tileOf(x), tileOf(y)));
+    if (slotBytes()[i] == 0) return 0;
+    const int bit = cellBit(x, y);
+    return static_cast<std::uint8_t>((levelWords(i)[bit >> 6] >> (bit & 63)) & 3);
   }
   void raise(int x, int y, std::uint8_t to);
   void grow();
@@ -83,14 +93,14 @@ class SensedMap {
   bool recentWall(int x, int y);
 
   double cell_;
-  // The known cells, an open-addressing table with linear probing (a robot's map is small and
-  // there are many robots: 9 bytes a slot, at most 3/4 full, instead of a heap node per cell).
-  // A slot's byte is its cell's level (low 2 bits) and its hash tag; 0 marks an empty slot (every
-  // known cell has a level of at least kNear). Only looked up, and iterated where the order does
-  // not matter. Keys and slot bytes share one vector (one header a robot, not two).
+  // The known cells' tiles, an open-addressing table with linear probing (a robot's map is small
+  // and there are many robots: 25 bytes a tile of 64 cells, at most 3/4 full, instead of a heap
+  // node per cell). A level of 0 is a cell not known (free or unseen); every known cell has at
+  // least kNear. Only looked up, and iterated where the order does not matter. Keys, levels and
+  // slot bytes share one vector (one header a robot).
   std::vector<std::uint64_t> table_;
   std::uint32_t capacity_ = 0;  // slots: a power of two (0: no table yet)
-  int cells_ = 0;
+  int tiles_ = 0;
   int walls_ = 0;
   int lo_x_ = 0, lo_y_ = 0, hi_x_ = -1, hi_y_ = -1;  // bounds of the known cells
   // The wall cells hit last, kept beside the robot's memory: a robot's rays mostly hit the cells
