@@ -20,8 +20,8 @@ void SensedMap::grow() {
     }
 }
 
-void SensedMap::raise(int x, int y, std::uint8_t to) {
-  const std::uint64_t k = key(tileOf(x), tileOf(y));
+std::size_t SensedMap::tileSlot(int tx, int ty) {
+  const std::uint64_t k = key(tx, ty);
   if (capacity_ == 0) grow();
   std::size_t i = slotOf(k);
   if (slotBytes()[i] == 0) {  // a new tile
@@ -30,16 +30,30 @@ void SensedMap::raise(int x, int y, std::uint8_t to) {
     slotBytes()[i] = tagOf(mix(k));
     ++tiles_;
   }
-  const int bit = cellBit(x, y);
-  std::uint64_t& word = levelWords(i)[bit >> 6];
-  const std::uint64_t level = (word >> (bit & 63)) & 3;
-  if (to > level) word = (word & ~(std::uint64_t{3} << (bit & 63))) | (std::uint64_t{to} << (bit & 63));  // to >= kNear
+  return i;
+}
+
+void SensedMap::raiseAround(int cx, int cy) {
+  // Tile by tile over the 5 × 5 cells: a wall on (cx, cy), closed cells round it, near cells
+  // round those; each cell keeps the highest level it was given.
+  for (int ty = tileOf(cy - 2); ty <= tileOf(cy + 2); ++ty)
+    for (int tx = tileOf(cx - 2); tx <= tileOf(cx + 2); ++tx) {
+      std::uint64_t* words = levelWords(tileSlot(tx, ty));
+      for (int y = std::max(cy - 2, ty * kTile); y <= std::min(cy + 2, ty * kTile + kTile - 1); ++y)
+        for (int x = std::max(cx - 2, tx * kTile); x <= std::min(cx + 2, tx * kTile + kTile - 1); ++x) {
+          const int ring = std::max(std::abs(x - cx), std::abs(y - cy));
+          const std::uint64_t to = ring == 0 ? kWall : ring == 1 ? kClosed : kNear;
+          const int bit = cellBit(x, y);
+          std::uint64_t& word = words[bit >> 6];
+          if (to > ((word >> (bit & 63)) & 3)) word = (word & ~(std::uint64_t{3} << (bit & 63))) | (to << (bit & 63));
+        }
+    }
   if (hi_x_ < lo_x_) {
-    lo_x_ = hi_x_ = x;
-    lo_y_ = hi_y_ = y;
+    lo_x_ = cx - 2, hi_x_ = cx + 2;
+    lo_y_ = cy - 2, hi_y_ = cy + 2;
   } else {
-    lo_x_ = std::min(lo_x_, x), hi_x_ = std::max(hi_x_, x);
-    lo_y_ = std::min(lo_y_, y), hi_y_ = std::max(hi_y_, y);
+    lo_x_ = std::min(lo_x_, cx - 2), hi_x_ = std::max(hi_x_, cx + 2);
+    lo_y_ = std::min(lo_y_, cy - 2), hi_y_ = std::max(hi_y_, cy + 2);
   }
 }
 
@@ -62,11 +76,7 @@ bool SensedMap::addHit(const Vec2& point) {
   if (recentWall(cx, cy)) return false;  // and if not, it is one of them now: a wall either way
   if (levelAt(cx, cy) == kWall) return false;
   ++walls_;
-  for (int dy = -2; dy <= 2; ++dy)
-    for (int dx = -2; dx <= 2; ++dx) {
-      const int ring = std::max(std::abs(dx), std::abs(dy));
-      raise(cx + dx, cy + dy, ring == 0 ? kWall : ring == 1 ? kClosed : kNear);
-    }
+  raiseAround(cx, cy);
   return true;
 }
 

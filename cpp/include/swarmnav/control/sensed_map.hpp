@@ -87,7 +87,10 @@ class SensedMap {
     const int bit = cellBit(x, y);
     return static_cast<std::uint8_t>((levelWords(i)[bit >> 6] >> (bit & 63)) & 3);
   }
-  void raise(int x, int y, std::uint8_t to);
+  /// The slot of tile (tx, ty), made (all its cells unknown) if it was not there.
+  std::size_t tileSlot(int tx, int ty);
+  /// Raises the 5 × 5 cells round a new wall cell (cx, cy): 3 on it, 2 next to it, 1 two off.
+  void raiseAround(int cx, int cy);
   void grow();
   /// Whether cell (x, y) is among the recent wall cells; if not, it becomes one (addHit makes it a wall).
   bool recentWall(int x, int y);
