@@ -56,9 +56,9 @@ void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
   indexed_.store(false, std::memory_order_release);  // the index must be rebuilt
 }
 
-void ObstacleWorld::finalize(double cell) {
+void ObstacleWorld::finalize(double cell, bool allow_dense) {
   std::lock_guard<std::mutex> lock(index_mutex_);
-  buildIndex(cell);
+  buildIndex(cell, allow_dense);
 }
 
 void ObstacleWorld::ensureIndex() const {
@@ -67,7 +67,7 @@ void ObstacleWorld::ensureIndex() const {
   if (!indexed_.load(std::memory_order_relaxed)) buildIndex(cell_);
 }
 
-void ObstacleWorld::buildIndex(double cell) const {
+void ObstacleWorld::buildIndex(double cell, bool allow_dense) const {
   cell_ = cell;
   inv_cell_ = 1.0 / cell;
   const int n = size();
@@ -143,6 +143,21 @@ void ObstacleWorld::buildIndex(double cell) const {
     runs_.back().end = static_cast<std::uint32_t>(e + 1);
   }
   for (std::uint64_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
+  // The dense view, when the runs' cells fill their bounding rectangle well enough (at most 16
+  // cells a run, or 65,536 cells in all: 8 bytes a cell).
+  dense_.clear();
+  dense_w_ = dense_h_ = 0;
+  if (allow_dense && !runs_.empty()) {
+    std::int64_t x0 = runs_[0].cx, y0 = runs_[0].cy, x1 = x0, y1 = y0;
+    for (const CellRun& r : runs_)
+      x0 = std::min(x0, r.cx), y0 = std::min(y0, r.cy), x1 = std::max(x1, r.cx), y1 = std::max(y1, r.cy);
+    const double cells = (static_cast<double>(x1 - x0) + 1) * (static_cast<double>(y1 - y0) + 1);
+    if (cells <= std::max(16.0 * static_cast<double>(runs_.size()), 65536.0)) {
+      dense_x0_ = x0, dense_y0_ = y0, dense_w_ = x1 - x0 + 1, dense_h_ = y1 - y0 + 1;
+      dense_.assign(static_cast<std::size_t>(dense_w_ * dense_h_), {0u, 0u});
+      for (const CellRun& r : runs_) dense_[static_cast<std::size_t>((r.cy - y0) * dense_w_ + (r.cx - x0))] = {r.begin, r.end};
+    }
+  }
   indexed_.store(true, std::memory_order_release);
 }
 
@@ -150,6 +165,12 @@ template <class F>
 bool ObstacleWorld::forEachCandidate(const Vec2& c, double r, F&& f) const {
   const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
   auto cellList = [&](std::int64_t x, std::int64_t y, auto&& g) {
+    if (dense_w_ > 0) {  // the same run, found directly
+      if (x < dense_x0_ || y < dense_y0_ || x >= dense_x0_ + dense_w_ || y >= dense_y0_ + dense_h_) return;
+      const auto& run = dense_[static_cast<std::size_t>((y - dense_y0_) * dense_w_ + (x - dense_x0_))];
+      for (std::uint32_t e = run[0]; e < run[1]; ++e) g(items_[e]);
+      return;
+    }
     const std::uint32_t b = bucket(x, y);
     for (std::uint32_t run = start_[b]; run < start_[b + 1]; ++run) {
       const CellRun& cr = runs_[run];

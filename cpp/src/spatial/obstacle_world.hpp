@@ -1,11 +1,13 @@
 #pragma once
 // The Box2D adapter for static obstacles: a Box2D world that holds the obstacles only, so that
 // ray casts never pay for robots. Box2D keeps the shapes and does every exact ray cast; in front
-// of it sits a static hashed grid of the pieces, built once, that answers "which pieces are near"
+// of it sits a static grid of the pieces (hashed cells, and a dense array of them when they fill
+// a rectangle), built once, that answers "which pieces are near"
 // without walking Box2D's tree, and a conservative bounding-circle test that skips the ray casts
 // that cannot hit. Read-only after finalize(): safe to query from many threads. Box2D stays in
 // obstacle_world.cpp: no b2 type is used here beyond forward-declared pointers.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -35,7 +37,9 @@ class ObstacleWorld {
 
   /// Builds the static grid of pieces with square cells of side `cell` (m). Called by the world
   /// before its first step; a query before that builds it with a default cell (thread-safe).
-  void finalize(double cell);
+  /// allow_dense = false keeps the hashed cells alone (for tests: both answer alike).
+  void finalize(double cell, bool allow_dense = true);
+  bool dense() const { return dense_w_ > 0; }
 
   /// Indices of the pieces whose Box2D bounding box (the broad-phase fat AABB) overlaps the square
   /// of half-size r around c, sorted ascending: exactly the set b2World::QueryAABB reports.
@@ -125,7 +129,7 @@ class ObstacleWorld {
   };
 
   void ensureIndex() const;
-  void buildIndex(double cell) const;
+  void buildIndex(double cell, bool allow_dense = true) const;
   /// Calls f(const Item&) for every piece whose fat AABB may overlap the square of half-size r
   /// around c (a superset, each piece once, in ascending order when r + slack ≤ the cell size).
   /// Returns false when the candidates came unsorted (large r: caller sorts).
@@ -167,6 +171,11 @@ class ObstacleWorld {
   mutable std::vector<std::uint32_t> start_;  // hash bucket → first run (CSR)
   mutable std::vector<CellRun> runs_;
   mutable std::vector<Item> items_;
+  // When the cells with pieces span a compact rectangle, cell (x, y) also finds its run directly:
+  // dense_[(y − dense_y0_) · dense_w_ + (x − dense_x0_)] = {begin, end} of its items (one load
+  // instead of the bucket's and the run's, each a cache miss of its own while robots stream by).
+  mutable std::vector<std::array<std::uint32_t, 2>> dense_;
+  mutable std::int64_t dense_x0_ = 0, dense_y0_ = 0, dense_w_ = 0, dense_h_ = 0;
 };
 
 

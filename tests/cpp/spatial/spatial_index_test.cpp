@@ -102,7 +102,7 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
   Rng rng{7};
   for (double offset : {0.0, 9e5}) {
     SCOPED_TRACE(offset);
-    ObstacleWorld index;
+    ObstacleWorld index, hashed;
     b2World ref(b2Vec2(0, 0));
     b2BodyDef bd;
     b2Body* body = ref.CreateBody(&bd);
@@ -131,9 +131,13 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
         fd.shape = &polygon;
       }
       index.add(p, k);
+      hashed.add(p, k);
       fixtures.push_back(body->CreateFixture(&fd));
     }
     index.finalize(4.7);
+    hashed.finalize(4.7, false);  // the same cells, hashed: every answer must be the same
+    ASSERT_TRUE(index.dense());
+    ASSERT_FALSE(hashed.dense());
     std::vector<int> got, want;
     for (int q = 0; q < 3000; ++q) {
       const Vec2 c(offset + rng.uniform(-35, 35), 0.5 * offset + rng.uniform(-35, 35));
@@ -148,12 +152,21 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
       ref.QueryAABB(&cb, box);
       std::sort(want.begin(), want.end());
       ASSERT_EQ(got, want) << "query " << q;
+      hashed.gather(c, r, got);
+      ASSERT_EQ(got, want) << "query " << q << " (hashed cells)";
 
       const int rays = 3 + static_cast<int>(rng.next() % 62);
       std::vector<Vec2> dirs(rays);
       for (int k = 0; k < rays; ++k) dirs[k] = Vec2(std::cos(2 * M_PI * k / rays), std::sin(2 * M_PI * k / rays));
-      ObstacleWorld::Around around;
+      ObstacleWorld::Around around, around_hashed;
       index.around(c, r, around);
+      hashed.around(c, r, around_hashed);
+      ASSERT_EQ(around.items.size(), around_hashed.items.size()) << "query " << q;
+      for (std::size_t k = 0; k < around.items.size(); ++k) ASSERT_EQ(around.items[k].piece, around_hashed.items[k].piece);
+      std::vector<int> disk, disk_hashed;
+      index.gatherDisk(c, r, disk);
+      hashed.gatherDisk(c, r, disk_hashed);
+      ASSERT_EQ(disk, disk_hashed) << "query " << q;
       // The monitor's pieces read from sensing's: exactly gatherWithin's, for any reach up to r.
       for (const double reach : {0.0, rng.uniform(0.0, r), r}) {
         std::vector<int> from_around, direct;
