@@ -153,7 +153,10 @@ void World::Impl::start() {
     ray_table_of[i] = &it->second;
   }
   startModels();  // before the bodies: a unicycle's start velocity is projected onto its heading
-  if (def.robot_bodies) bodies.create(pos.data(), vel.data(), radius.data(), N);
+  if (def.robot_bodies) {
+    const bool seen = std::any_of(robots.begin(), robots.end(), [](const RobotDef& r) { return r.sensing.rays_hit_robots; });
+    bodies.create(pos.data(), vel.data(), radius.data(), N, seen);  // rays cast against it: tight boxes
+  }
   // Obstacle cells a little larger than the vision radius: one cell list then answers every query.
   obstacle_world.finalize(1.05 * cell + 0.5);
   started = true;

@@ -18,15 +18,19 @@ constexpr int kMinShards = 8, kMinShard = 16;
 /// Very large crowds in shards of 8,192: each Box2D world carves its bodies, fixtures, shapes and
 /// proxies from 16 KB chunks of its own, so small worlds waste memory (at 10^6 robots, peak RSS:
 /// 2.99e9 bytes with shards of 512, 2.93e9 with 2,048, 2.92e9 with 8,192); a deeper tree costs
-/// little now that bodies are rarely re-inserted (kUnit below).
+/// little now that bodies are rarely re-inserted (kLooseUnit below).
 constexpr int kLargeCrowd = 200000, kLargeShard = 8192;
-/// The mirror's Box2D worlds measure in units of 8 m. Box2D grows each body's box in its tree by a
-/// fixed 0.1 unit and re-inserts the body once it leaves that box: in metres a robot left it every
-/// step or two; in 8 m units the margin is 0.8 m. A power of two scales float32 exactly, so every
-/// body, box and ray cast fraction is the one the metre world would give (a ray shorter than 2.8 mm,
-/// |r|² below Box2D's epsilon in these units, starts and ends inside the robot's own 1 cm body).
-constexpr float kUnit = 0.125f;
-b2Vec2 toMirror(double x, double y) { return b2Vec2(static_cast<float>(x) * kUnit, static_cast<float>(y) * kUnit); }
+/// Unless rays are cast against them, the mirror's Box2D worlds measure in units of 8 m. Box2D
+/// grows each body's box in its tree by a fixed 0.1 unit and re-inserts the body once it leaves
+/// that box: in metres a robot left it every step or two; in 8 m units the margin is 0.8 m. A power
+/// of two scales float32 exactly, so every body, box and ray cast fraction is the one the metre
+/// world would give (a ray shorter than 2.8 mm, |r|² below Box2D's epsilon in these units, starts
+/// and ends inside the robot's own 1 cm body). Robots that see robots cast 32 rays a step through
+/// the tree, and its loose boxes would cost them more than the re-insertions: metres then.
+constexpr float kLooseUnit = 0.125f;
+b2Vec2 toMirror(double x, double y, float unit) {
+  return b2Vec2(static_cast<float>(x) * unit, static_cast<float>(y) * unit);
+}
 
 /// The closest hit of a ray among the bodies, skipping the robot that casts it.
 struct ClosestBody : b2RayCastCallback {
@@ -45,19 +49,20 @@ struct ClosestBody : b2RayCastCallback {
 RobotBodies::RobotBodies() = default;
 RobotBodies::~RobotBodies() = default;
 
-void RobotBodies::create(const double* pos, const double* vel, const double* radius, int n) {
+void RobotBodies::create(const double* pos, const double* vel, const double* radius, int n, bool cast_often) {
+  unit_ = cast_often ? 1.0f : kLooseUnit;
   bodies_.resize(n);
   shard_ = n > kLargeCrowd ? kLargeShard : std::clamp(n / kMinShards, kMinShard, kMirrorShard);
   for (int i = 0; i < n; ++i) {
     if (i % shard_ == 0) worlds_.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
     b2BodyDef bd;
     bd.type = b2_kinematicBody;
-    bd.position = toMirror(pos[2 * i], pos[2 * i + 1]);
-    bd.linearVelocity = toMirror(vel[2 * i], vel[2 * i + 1]);
+    bd.position = toMirror(pos[2 * i], pos[2 * i + 1], unit_);
+    bd.linearVelocity = toMirror(vel[2 * i], vel[2 * i + 1], unit_);
     bd.userData.pointer = static_cast<uintptr_t>(i);
     bodies_[i] = worlds_.back()->CreateBody(&bd);
     b2CircleShape shape;
-    shape.m_radius = static_cast<float>(radius[i]) * kUnit;
+    shape.m_radius = static_cast<float>(radius[i]) * unit_;
     bodies_[i]->CreateFixture(&shape, 1.0f);
     body_radius_.push_back(shape.m_radius);
   }
@@ -73,10 +78,10 @@ void RobotBodies::sync(int w, const double* pos, const double* vel) {
   // than letting Box2D integrate: no island per body, no profiling timers per island.
   std::array<float, 4> box{1e30f, 1e30f, -1e30f, -1e30f};
   for (int i = lo; i < hi; ++i) {
-    const b2Vec2 at = toMirror(pos[2 * i], pos[2 * i + 1]);
+    const b2Vec2 at = toMirror(pos[2 * i], pos[2 * i + 1], unit_);
     bodies_[i]->SetTransform(at, 0.0f);
-    bodies_[i]->SetLinearVelocity(toMirror(vel[2 * i], vel[2 * i + 1]));
-    const float r = body_radius_[i] * 1.001f + 1e-4f * kUnit;  // a little wide: float rounding
+    bodies_[i]->SetLinearVelocity(toMirror(vel[2 * i], vel[2 * i + 1], unit_));
+    const float r = body_radius_[i] * 1.001f + 1e-4f * unit_;  // a little wide: float rounding
     box = {std::min(box[0], at.x - r), std::min(box[1], at.y - r), std::max(box[2], at.x + r), std::max(box[3], at.y + r)};
   }
   bounds_[w] = box;
@@ -86,16 +91,17 @@ void RobotBodies::sync(int w, const double* pos, const double* vel) {
 void RobotBodies::castRing(const Vec2& origin, const Vec2* dirs, int rays, double length, int self,
                            float* fraction) const {
   for (int k = 0; k < rays; ++k) fraction[k] = 2.0f;
-  const b2Vec2 lo = toMirror(origin.x() - length, origin.y() - length), hi = toMirror(origin.x() + length, origin.y() + length);
+  const b2Vec2 lo = toMirror(origin.x() - length, origin.y() - length, unit_),
+               hi = toMirror(origin.x() + length, origin.y() + length, unit_);
   const float lx = lo.x, ly = lo.y, hx = hi.x, hy = hi.y;
-  const b2Vec2 from = toMirror(origin.x(), origin.y());
+  const b2Vec2 from = toMirror(origin.x(), origin.y(), unit_);
   for (std::size_t w = 0; w < worlds_.size(); ++w) {
     const auto& b = bounds_[w];
     if (b[0] > hx || b[1] > hy || b[2] < lx || b[3] < ly) continue;  // no body of this shard within reach
     for (int k = 0; k < rays; ++k) {
       const Vec2 end = origin + dirs[k] * length;
       ClosestBody hit(self);
-      worlds_[w]->RayCast(&hit, from, toMirror(end.x(), end.y()));
+      worlds_[w]->RayCast(&hit, from, toMirror(end.x(), end.y(), unit_));
       fraction[k] = std::min(fraction[k], hit.best);
     }
   }
@@ -104,7 +110,7 @@ void RobotBodies::castRing(const Vec2& origin, const Vec2* dirs, int rays, doubl
 std::vector<double> RobotBodies::positions() const {
   std::vector<double> out;
   out.reserve(2 * bodies_.size());
-  for (const b2Body* b : bodies_) out.insert(out.end(), {b->GetPosition().x / kUnit, b->GetPosition().y / kUnit});
+  for (const b2Body* b : bodies_) out.insert(out.end(), {b->GetPosition().x / unit_, b->GetPosition().y / unit_});
   return out;
 }
 

@@ -21,7 +21,10 @@ class RobotBodies {
   RobotBodies& operator=(const RobotBodies&) = delete;
 
   /// Creates one kinematic circle per robot (row-major N×2 positions and velocities, N radii).
-  void create(const double* pos, const double* vel, const double* radius, int n);
+  /// cast_often: rays will be cast against the bodies (robots that see robots): the worlds then
+  /// keep Box2D's tight boxes (metres), which such casts cross fewer of; otherwise the loose ones
+  /// that bodies leave rarely (robot_bodies.cpp). Every body and every cast is the same either way.
+  void create(const double* pos, const double* vel, const double* radius, int n, bool cast_often = false);
   /// Worlds the bodies are split over (0 before create); each can be synced on its own thread.
   int shards() const { return static_cast<int>(worlds_.size()); }
   /// Puts shard w's bodies at the given state and brings its broad phase up to date.
@@ -39,6 +42,7 @@ class RobotBodies {
   std::vector<float> body_radius_;
   std::vector<std::array<float, 4>> bounds_;  // per shard: min x, min y, max x, max y of its bodies
   int shard_ = 1;                              // bodies per shard (the last one may hold fewer)
+  float unit_ = 1.0f;                          // the worlds' units per metre: a power of two
 };
 
 }  // namespace swarmnav

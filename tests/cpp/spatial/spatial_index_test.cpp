@@ -218,12 +218,15 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
 }
 
 TEST(RobotBodies, CastsGiveTheFractionsOfAWorldInMetres) {
-  // The mirror keeps its bodies in its own units (robot_bodies.cpp); every fraction must be the
-  // one of plain Box2D bodies in metres at the float32 of the same state. 300 robots (several
+  // The mirror keeps its bodies in its own units (robot_bodies.cpp: 8 m, or metres when rays are
+  // cast often); every fraction must be the one of plain Box2D bodies in metres at the float32 of
+  // the same state. 300 robots (several
   // mirror worlds), near the origin and 900 km away, each state twice (moved between).
   Rng rng{11};
+  for (const bool cast_often : {false, true})
   for (double offset : {0.0, 9e5}) {
     SCOPED_TRACE(offset);
+    SCOPED_TRACE(cast_often);
     const int n = 300;
     std::vector<double> pos(2 * n), vel(2 * n, 0.0), radius(n);
     for (int i = 0; i < n; ++i) {
@@ -231,7 +234,7 @@ TEST(RobotBodies, CastsGiveTheFractionsOfAWorldInMetres) {
       radius[i] = rng.uniform(0.01, 0.6);
     }
     RobotBodies bodies;
-    bodies.create(pos.data(), vel.data(), radius.data(), n);
+    bodies.create(pos.data(), vel.data(), radius.data(), n, cast_often);
     for (int round = 0; round < 2; ++round) {
       if (round == 1) {
         for (double& v : pos) v += rng.uniform(-0.3, 0.3);
