@@ -60,7 +60,7 @@ void SensedMap::raiseAround(int cx, int cy) {
 bool SensedMap::recentWall(int x, int y) {
   if (!recent_based_) recent_base_x_ = x, recent_base_y_ = y, recent_based_ = true;
   const std::int64_t dx = std::int64_t{x} - recent_base_x_, dy = std::int64_t{y} - recent_base_y_;
-  if (dx <= INT16_MIN || dx > INT16_MAX || dy <= INT16_MIN || dy > INT16_MAX) return false;  // 16 km off
+  if (dx <= INT16_MIN || dx > INT16_MAX || dy <= INT16_MIN || dy > INT16_MAX) return false;  // 32,768 cells off
   const std::uint32_t packed = static_cast<std::uint32_t>(static_cast<std::uint16_t>(dx)) << 16 |
                                static_cast<std::uint16_t>(dy);
   bool seen = false;

@@ -216,6 +216,8 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
     monitor_bound_rr = outcome.min_clearance_robot_robot;
     monitor_bound_ro = outcome.min_clearance_robot_obstacle;
   }
+  // The monitor gathers each robot's pieces within vision for the sensing that follows it.
+  const bool hand_over = monitor_first && !reuse;
   std::exception_ptr failure;
   try {
     pool.parallelFor(
@@ -227,13 +229,11 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
           for (std::int64_t blk = b; blk < e; ++blk) {
             const std::int64_t lo = blk * block, hi = std::min<std::int64_t>(n(), lo + block);
             const auto t0 = Clock::now();
-            // The monitor gathers each robot's pieces within vision for the sensing that follows.
-            const bool share = monitor_first && !reuse;
-            if (monitor_first) monitorBlock(blk, s, share ? &s.block_around : nullptr);
+            if (monitor_first) monitorBlock(blk, s, hand_over ? &s.block_around : nullptr);
             const auto t1 = Clock::now();
             if (!reuse) {
               for (std::int64_t i = lo; i < hi; ++i)
-                senseRobot(static_cast<int>(i), s, share ? &s.block_around[i - lo] : nullptr);
+                senseRobot(static_cast<int>(i), s, hand_over ? &s.block_around[i - lo] : nullptr);
             }
             const auto t2 = Clock::now();
             if (!batch) {  // a batch controller decides after the loop, for everyone at once

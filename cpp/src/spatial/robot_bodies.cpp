@@ -16,9 +16,9 @@ constexpr int kMirrorShard = 128;  // 64: 2 % faster at 1e4 robots, 40 MB more a
 /// the mirror, and one shard of 100 bodies would leave a second thread nothing to do.
 constexpr int kMinShards = 8, kMinShard = 16;
 /// Very large crowds in shards of 8,192: each Box2D world carves its bodies, fixtures, shapes and
-/// proxies from 16 KB chunks of its own, so small worlds waste memory (at 10^6 robots, peak RSS:
-/// 2.99e9 bytes with shards of 512, 2.93e9 with 2,048, 2.92e9 with 8,192); a deeper tree costs
-/// little now that bodies are rarely re-inserted (kLooseUnit below).
+/// proxies from 16 KB chunks of its own, so small worlds waste memory (at 10^6 robots, peak RSS
+/// 74 MB below shards of 512, and 15 MB below shards of 2,048); a deeper tree costs little now
+/// that bodies are rarely re-inserted (kLooseUnit below).
 constexpr int kLargeCrowd = 200000, kLargeShard = 8192;
 /// Unless rays are cast against them, the mirror's Box2D worlds measure in units of 8 m. Box2D
 /// grows each body's box in its tree by a fixed 0.1 unit and re-inserts the body once it leaves

@@ -27,6 +27,7 @@ import io
 import json
 import shutil
 import tempfile
+from unittest import mock
 from pathlib import Path
 
 import pytest
@@ -36,6 +37,7 @@ from hypothesis import strategies as st
 
 from support.fuzzing import COMMON, JSON_SPLICES, PROFILE, YAML_SPLICES, garble, mangle, share
 from swarmnav import cli
+from swarmnav.sweeps import spec as sweep_spec
 
 pytest.importorskip("pandas")
 
@@ -113,7 +115,10 @@ def check_spec(text: str) -> str:
     shutil.rmtree(out)  # a fresh folder the sweep makes itself
     err, std = io.StringIO(), io.StringIO()
     try:
-        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(std):
+        # A mangled count can plan ~10^5 real runs (seeds: 28522 took a minute): above 2,000 the
+        # plan is refused in one line, as the real limit refuses larger ones (test_spec_limits).
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(std), \
+                mock.patch.object(sweep_spec, "MAX_PLAN_RUNS", 2000):
             code = cli.main(["sweep", str(SPEC), "--out", str(out), "--workers", "0", "--quiet"])
         lines = err.getvalue().strip().splitlines()
         if code == 0:
