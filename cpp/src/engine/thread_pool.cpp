@@ -43,13 +43,16 @@ ThreadPool::~ThreadPool() {
   for (auto& w : workers_) w.join();
 }
 
-void ThreadPool::runChunks(std::uint64_t gen) {
+void ThreadPool::runChunks(std::uint64_t gen, bool from_back) {
   std::uint64_t s = state_.load(std::memory_order_acquire);
   for (;;) {
     if (generationOf(s) != gen) return;                // a later loop: not ours
-    const std::uint64_t next = s & kMask, count = (s >> kCountBits) & kMask;
-    if (next >= count) return;                         // all claimed
-    if (!state_.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+    const std::uint64_t front = s & kMask, back = (s >> kCountBits) & kMask;
+    if (front >= back) return;                         // all claimed
+    // The front's claim adds one to front; the back's takes one off back.
+    const std::uint64_t claimed = from_back ? s - (std::uint64_t{1} << kCountBits) : s + 1;
+    if (!state_.compare_exchange_weak(s, claimed, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+    const std::uint64_t next = from_back ? back - 1 : front;
     // The loop's shape is read once the claim is ours (the claim orders it after the caller's
     // writes), and never after completed_ is bumped: the caller may then start the next loop.
     const std::int64_t chunk = chunk_, n = n_, chunks = chunks_;
@@ -85,7 +88,7 @@ void ThreadPool::workerLoop() {
     }
     if (stop_.load()) return;
     seen = generationOf(state_.load(std::memory_order_acquire));
-    runChunks(seen);
+    runChunks(seen, true);
   }
 }
 
@@ -112,7 +115,7 @@ void ThreadPool::parallelFor(std::int64_t n, const std::function<void(std::int64
     std::lock_guard<std::mutex> lock(mutex_);
     wake_.notify_all();
   }
-  runChunks(gen);
+  runChunks(gen, false);
   auto finished = [&] { return completed_.load(std::memory_order_acquire) == chunks_; };
   if (!spinFor(finished, kSpinMicros)) {
     std::unique_lock<std::mutex> lock(mutex_);

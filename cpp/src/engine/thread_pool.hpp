@@ -3,6 +3,10 @@
 // an atomic counter; each index is computed by exactly one thread with no shared writes, so the
 // result never depends on the number of threads or on who took which chunk.
 //
+// The caller claims chunks from the front, the workers from the back, until they meet: a loop
+// over the same robots step after step then gives each robot to the same thread nearly every
+// time, and its memory stays in that core's cache instead of moving between cores each step.
+//
 // The caller works too, and a loop ends when its chunks are done, not when every worker has
 // checked in: a worker the host has not scheduled yet (a busy machine) delays nothing, and if it
 // wakes late it finds the loop's chunks gone (claims carry the loop's generation) and goes back
@@ -36,15 +40,18 @@ class ThreadPool {
                    std::int64_t grain = 32);
 
  private:
-  // The loop in progress, packed in one word: generation (24 bits), chunk count (20 bits) and the
-  // next unclaimed chunk (20 bits). A claim succeeds only for the current generation.
+  // The loop in progress, packed in one word: generation (24 bits), the end of the chunks claimed
+  // from the back (20 bits: chunks [back, count) are taken) and the next chunk from the front
+  // (20 bits: chunks [0, front) are taken). Chunks are left while front < back. A claim succeeds
+  // only for the current generation.
   static constexpr int kCountBits = 20;
   static constexpr std::uint64_t kMask = (std::uint64_t{1} << kCountBits) - 1;
   static std::uint64_t generationOf(std::uint64_t s) { return s >> (2 * kCountBits); }
 
   void workerLoop();
-  /// Claims and runs chunks of generation `gen` until none is left.
-  void runChunks(std::uint64_t gen);
+  /// Claims and runs chunks of generation `gen` until none is left: from the front (the caller)
+  /// or from the back (the workers).
+  void runChunks(std::uint64_t gen, bool from_back);
 
   std::vector<std::thread> workers_;
   std::atomic<std::uint64_t> state_{0};
