@@ -224,8 +224,7 @@ void ObstacleWorld::gatherDisk(const Vec2& c, double r, std::vector<int>& out) c
   ensureIndex();
   const double m = slack(std::abs(c.x()) + std::abs(c.y()) + r);
   const bool sorted = forEachCandidate(c, r, [&](const Item& it) {
-    const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + r + m;
-    if (dx * dx + dy * dy <= reach * reach) out.push_back(it.piece);
+    if (circleWithin(it.cx - c.x(), it.cy - c.y(), it.radius, r, m)) out.push_back(it.piece);
   });
   if (!sorted) std::sort(out.begin(), out.end());
 }
@@ -246,8 +245,8 @@ void ObstacleWorld::around(const Vec2& c, double length, Around& out) const {
   if (length + m <= cell_) {  // one cell list, already in ascending piece order
     out.one_list = true;
     forEachCandidate(c, length, [&](const Item& it) {
-      const double dx = it.cx - c.x(), dy = it.cy - c.y(), reach = it.radius + length + m;
-      if (dx * dx + dy * dy <= reach * reach)
+      const double dx = it.cx - c.x(), dy = it.cy - c.y();
+      if (circleWithin(dx, dy, it.radius, length, m))
         out.items.push_back({dx, dy, it.radius + slack(base + it.radius), it.lo_x - c.x() - m, it.lo_y - c.y() - m,
                              it.hi_x - c.x() + m, it.hi_y - c.y() + m, it.fixture, it.radius, it.piece});
     });
@@ -270,10 +269,8 @@ void ObstacleWorld::within(const Around& a, double reach, std::vector<int>& out)
   const double m = slack(std::abs(c.x()) + std::abs(c.y()) + reach);
   if (!a.one_list || reach > a.length || reach + m > cell_) return gatherDisk(c, reach, out);
   out.clear();
-  for (const Around::Item& n : a.items) {
-    const double r = n.radius + reach + m;
-    if (n.vx * n.vx + n.vy * n.vy <= r * r) out.push_back(n.piece);
-  }
+  for (const Around::Item& n : a.items)
+    if (circleWithin(n.vx, n.vy, n.radius, reach, m)) out.push_back(n.piece);
 }
 
 bool ObstacleWorld::blocked(const Around& a, const Vec2& to, double distance) const {

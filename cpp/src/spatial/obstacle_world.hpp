@@ -143,6 +143,13 @@ class ObstacleWorld {
   }
   /// Whether a segment from→to could hit piece k (conservative: false only when it surely cannot).
   bool mayHit(int k, const Vec2& from, const Vec2& to) const;
+  /// The gathers' test: a bounding circle (centre dx, dy from the query point) within `reach` of
+  /// it, give or take `margin`. One expression, so that gatherDisk, around and within, which must
+  /// agree piece for piece, compute the very same bits.
+  static bool circleWithin(double dx, double dy, double radius, double reach, double margin) {
+    const double r = radius + reach + margin;
+    return dx * dx + dy * dy <= r * r;
+  }
 
   std::unique_ptr<b2World> world_;
   b2Body* body_ = nullptr;
