@@ -58,7 +58,8 @@ void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
 
 void ObstacleWorld::finalize(double cell, bool allow_dense) {
   std::lock_guard<std::mutex> lock(index_mutex_);
-  buildIndex(cell, allow_dense);
+  allow_dense_ = allow_dense;
+  buildIndex(cell);
 }
 
 void ObstacleWorld::ensureIndex() const {
@@ -67,7 +68,7 @@ void ObstacleWorld::ensureIndex() const {
   if (!indexed_.load(std::memory_order_relaxed)) buildIndex(cell_);
 }
 
-void ObstacleWorld::buildIndex(double cell, bool allow_dense) const {
+void ObstacleWorld::buildIndex(double cell) const {
   cell_ = cell;
   inv_cell_ = 1.0 / cell;
   const int n = size();
@@ -147,7 +148,7 @@ void ObstacleWorld::buildIndex(double cell, bool allow_dense) const {
   // cells a run, or 65,536 cells in all: 8 bytes a cell).
   dense_.clear();
   dense_w_ = dense_h_ = 0;
-  if (allow_dense && !runs_.empty()) {
+  if (allow_dense_ && !runs_.empty()) {
     std::int64_t x0 = runs_[0].cx, y0 = runs_[0].cy, x1 = x0, y1 = y0;
     for (const CellRun& r : runs_)
       x0 = std::min(x0, r.cx), y0 = std::min(y0, r.cy), x1 = std::max(x1, r.cx), y1 = std::max(y1, r.cy);

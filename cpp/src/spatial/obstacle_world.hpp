@@ -129,7 +129,7 @@ class ObstacleWorld {
   };
 
   void ensureIndex() const;
-  void buildIndex(double cell, bool allow_dense = true) const;
+  void buildIndex(double cell) const;
   /// Calls f(const Item&) for every piece whose fat AABB may overlap the square of half-size r
   /// around c (a superset, each piece once, in ascending order when r + slack ≤ the cell size).
   /// Returns false when the candidates came unsorted (large r: caller sorts).
@@ -160,6 +160,7 @@ class ObstacleWorld {
   mutable std::mutex index_mutex_;
   mutable std::atomic<bool> indexed_{false};
   mutable double cell_ = 4.0, inv_cell_ = 0.25;
+  mutable bool allow_dense_ = true;  // finalize's choice, kept for a rebuild after a later add()
   mutable std::uint64_t mask_ = 0;
   mutable std::vector<Piece> pieces_;
   // Cell (x, y) lists every piece whose fat AABB overlaps the 3×3 cells around it, so that one
