@@ -30,6 +30,9 @@ class DaskExecutor:
         queue = collections.deque(tasks)
         tag = hashlib.sha1(f"{os.getpid()}-{time.time()}".encode()).hexdigest()[:8]
         submitted = itertools.count()
+        # The scheduler's address while the client still has it: once the client has given up
+        # on the scheduler it may no longer say where that was.
+        address = getattr(getattr(self.client, "scheduler", None), "address", None)
         nthreads = sum(self.client.nthreads().values()) or 1
         window = max(8, 4 * nthreads)
         inflight: dict = {}
@@ -43,7 +46,7 @@ class DaskExecutor:
                         future = self.client.submit(self.fn, task, key=f"swarmnav-run-{tag}-{next(submitted)}",
                                                     pure=False)
                     except Exception:  # the client may give up on its scheduler between two submits
-                        _check_connected(self.client)
+                        _check_connected(self.client, address)
                         raise
                     future.add_done_callback(lambda _: wake.set())
                     inflight[future] = task
@@ -52,7 +55,7 @@ class DaskExecutor:
                 if not done:
                     if stop.requested:
                         break
-                    _check_connected(self.client)
+                    _check_connected(self.client, address)
                     wake.wait(0.2)
                     continue
                 for future in done:
@@ -61,7 +64,7 @@ class DaskExecutor:
                         try:  # the result is fetched from a worker: the scheduler may be gone by now
                             result = future.result()
                         except Exception:
-                            _check_connected(self.client)
+                            _check_connected(self.client, address)
                             if resubmitted[id(task)] >= 3:
                                 raise
                             resubmitted[id(task)] += 1
@@ -88,12 +91,13 @@ class DaskExecutor:
                     self.client.cancel(list(inflight))
 
 
-def _check_connected(client: Any) -> None:
+def _check_connected(client: Any, address: str | None = None) -> None:
     """SweepAborted once the client has given up on its scheduler: its futures would never finish
-    (the client tries to reconnect for a few seconds first, status 'connecting')."""
+    (the client tries to reconnect for a few seconds first, status 'connecting'). ``address``: the
+    scheduler's, as known before (else the client's, when it still says)."""
     status = getattr(client, "status", "running")
     if status in ("closing", "closed", "failed"):
-        address = getattr(getattr(client, "scheduler", None), "address", None) or "?"
+        address = address or getattr(getattr(client, "scheduler", None), "address", None) or "?"
         raise SweepAborted(f"lost the Dask scheduler at {address} (the client is {status}; is the scheduler still running?)")
 
 

@@ -239,6 +239,20 @@ def test_a_client_that_gave_up_on_its_scheduler_aborts_the_sweep(status):
         _check_connected(_FakeClient(status))
 
 
+def test_a_closed_client_that_forgot_its_scheduler_is_named_by_the_address_known_before():
+    # Seen in the lost-scheduler test: a closed client no longer says where its scheduler was,
+    # and the line read "lost the Dask scheduler at ?".
+    from swarmnav.sweeps.dask_cluster import _check_connected
+    from swarmnav.sweeps.errors import SweepAborted
+
+    client = _FakeClient("closed")
+    client.scheduler = None
+    with pytest.raises(SweepAborted, match="lost the Dask scheduler at tcp://10.0.0.2:8786 "):
+        _check_connected(client, "tcp://10.0.0.2:8786")
+    with pytest.raises(SweepAborted, match="lost the Dask scheduler at \\? "):
+        _check_connected(client)
+
+
 @pytest.mark.parametrize("status", ["running", "connecting", "newly-created"])
 def test_a_client_still_at_work_or_reconnecting_goes_on(status):
     from swarmnav.sweeps.dask_cluster import _check_connected
