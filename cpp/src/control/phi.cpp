@@ -5,10 +5,7 @@
 
 namespace swarmnav {
 
-double phi(double n, const PhiShape& s) {
-  return (s.a + s.b) / 2 * (std::sqrt(1 + (n + s.c) * (n + s.c)) - std::sqrt(1 + s.c * s.c)) +
-         (s.a - s.b) / 2 * n;
-}
+double phi(double n, const PhiShape& s) { return PhiCurve(s)(n); }
 
 double phiDerivative(double n, const PhiShape& s) {
   return (s.a + s.b) / 2 * (n + s.c) / std::sqrt(1 + (n + s.c) * (n + s.c)) + (s.a - s.b) / 2;

@@ -1,6 +1,8 @@
 #pragma once
 /// @file behaviours.hpp
 /// The paper's target and group force laws as small pure functions (paper 2.1–2.2, SPEC 4.1–4.2).
+#include <cmath>
+
 #include "swarmnav/control/perception.hpp"
 
 namespace swarmnav {
@@ -19,6 +21,20 @@ enum class GroupLaw : int {
 
 /// φ(n) = (a+b)/2·(√(1+(n+c)²) − √(1+c²)) + (a−b)/2·n   (eq. 4)
 double phi(double n, const PhiShape& s);
+
+/// φ of one shape with its constants worked out once, for loops over many n: the same numbers
+/// as phi(n, shape), bit for bit (the same operations in the same order).
+class PhiCurve {
+ public:
+  explicit PhiCurve(const PhiShape& s)
+      : half_sum_((s.a + s.b) / 2), half_difference_((s.a - s.b) / 2), c_(s.c), root_c_(std::sqrt(1 + s.c * s.c)) {}
+  double operator()(double n) const {
+    return half_sum_ * (std::sqrt(1 + (n + c_) * (n + c_)) - root_c_) + half_difference_ * n;
+  }
+
+ private:
+  double half_sum_, half_difference_, c_, root_c_;
+};
 /// dφ/dn, Olfati-Saber's action function.
 double phiDerivative(double n, const PhiShape& s);
 
