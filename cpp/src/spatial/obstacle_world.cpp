@@ -1,4 +1,5 @@
 #include "spatial/obstacle_world.hpp"
+#include "spatial/polygon_ray_cast.hpp"
 
 #include <box2d/box2d.h>
 
@@ -350,11 +351,10 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
   }
   std::fill(best, best + rays, 2.0);
   std::fill(clip, clip + rays, 1.0f);
-  b2RayCastInput in;
-  in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
+  const b2Vec2 p1(static_cast<float>(from.x()), static_cast<float>(from.y()));
   const double step = 2 * M_PI / rays;
   std::uint64_t hits = 0;  // rays (below 64) that hit something
-  auto tryRay = [&](const ObstacleWorld::Around::Item& n, int r) {
+  auto tryRay = [&](const ObstacleWorld::Around::Item& n, PieceRayCaster& caster, int r) {
     const double dx = dirs[r].x(), dy = dirs[r].y();
     const double along = n.vx * dx + n.vy * dy;
     if (along < -n.reach || along > length + n.reach) return;
@@ -362,20 +362,20 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
     if (std::abs(across) > n.reach) return;  // Box2D would report no hit: skipping changes nothing
     if (!n.boxMayMeet(dx * length, dy * length)) return;
     const Vec2 to = from + dirs[r] * length;  // the ray's end, computed as the caller would
-    in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
-    in.maxFraction = clip[r];
-    b2RayCastOutput out;
-    if (n.fixture->RayCast(&out, in, 0) && out.fraction < best[r]) {
-      best[r] = out.fraction;
-      clip[r] = out.fraction;
+    float fraction;
+    if (caster.cast(b2Vec2(static_cast<float>(to.x()), static_cast<float>(to.y())), clip[r], fraction) &&
+        fraction < best[r]) {
+      best[r] = fraction;
+      clip[r] = fraction;
       if (r < 64) hits |= std::uint64_t{1} << r;
     }
   };
   for (const ObstacleWorld::Around::Item& n : a.items) {
+    PieceRayCaster caster(*n.fixture, p1);
     const double d2 = n.vx * n.vx + n.vy * n.vy;
     const double d = std::sqrt(d2);
     if (d <= 1.001 * n.reach) {  // the origin is at (or inside) the circle: any ray may hit
-      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      for (int r = 0; r < rays; ++r) tryRay(n, caster, r);
       continue;
     }
     // The rays within the circle's angular extent: the centre's direction (to 2e-6 rad) give or
@@ -386,13 +386,13 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
     const int k0 = static_cast<int>(std::floor((centre - half) / step)) - 1;
     const int k1 = static_cast<int>(std::ceil((centre + half) / step)) + 1;
     if (k1 - k0 + 1 >= rays) {
-      for (int r = 0; r < rays; ++r) tryRay(n, r);
+      for (int r = 0; r < rays; ++r) tryRay(n, caster, r);
       continue;
     }
     for (int k = k0; k <= k1; ++k) {
       int r = k < 0 ? k + rays : (k >= rays ? k - rays : k);  // k stays within one turn either side
       if (r < 0 || r >= rays) r = ((k % rays) + rays) % rays;
-      tryRay(n, r);
+      tryRay(n, caster, r);
     }
   }
   if (rays <= 64) {

@@ -13,6 +13,7 @@
 
 #include "spatial/neighbour_grid.hpp"
 #include "spatial/obstacle_world.hpp"
+#include "spatial/polygon_ray_cast.hpp"
 #include "spatial/robot_bodies.hpp"
 #include "support/rng.hpp"
 
@@ -215,6 +216,83 @@ TEST(ObstacleIndex, AnswersExactlyWhatBox2DAnswers) {
       }
     }
   }
+}
+
+TEST(PolygonRayCaster, AnswersExactlyWhatBox2DsPolygonRayCastAnswers) {
+  // Bit for bit Box2D's b2PolygonShape::RayCast: polygons of 3 to 8 points on moved and turned
+  // bodies, near the origin and 900 km away; starts outside and inside; rays along an axis-aligned
+  // side (a zero denominator); clipped casts (max fraction below 1); one start, many ends.
+  Rng rng{23};
+  b2World world(b2Vec2(0, 0));
+  int hits = 0, misses = 0, parallel = 0;
+  for (double offset : {0.0, 9e5}) {
+    for (int trial = 0; trial < 400; ++trial) {
+      SCOPED_TRACE(trial);
+      b2BodyDef bd;
+      bd.position.Set(static_cast<float>(offset + rng.uniform(-20, 20)), static_cast<float>(rng.uniform(-20, 20)));
+      const bool square = trial % 4 == 0;  // axis-aligned, unturned: rays along its sides
+      bd.angle = square ? 0.0f : static_cast<float>(rng.uniform(-M_PI, M_PI));
+      b2Body* body = world.CreateBody(&bd);
+      b2PolygonShape shape;
+      if (square) {
+        shape.SetAsBox(1.0f, 1.0f);
+      } else {
+        const int count = 3 + static_cast<int>(rng.next() % 6);
+        b2Vec2 v[b2_maxPolygonVertices];
+        for (int k = 0; k < count; ++k) {  // a convex polygon: points on an ellipse in angle order
+          const double a = 2 * M_PI * (k + rng.uniform(0.1, 0.9)) / count;
+          v[k].Set(static_cast<float>(2.5 * std::cos(a)), static_cast<float>(1.2 * std::sin(a)));
+        }
+        shape.Set(v, count);
+      }
+      b2Fixture* fixture = body->CreateFixture(&shape, 1.0f);
+      const b2Transform& xf = body->GetTransform();
+      const bool inside = trial % 5 == 1;
+      b2Vec2 p1 = xf.p + b2Vec2(static_cast<float>(rng.uniform(-6, 6)), static_cast<float>(rng.uniform(-6, 6)));
+      if (inside) p1 = b2Mul(xf, shape.m_centroid);
+      if (square) p1 = b2Mul(xf, b2Vec2(-4.0f, trial % 8 == 0 ? 1.0f : -1.0f));  // level with a side
+      const PolygonRayCaster caster(*static_cast<const b2PolygonShape*>(fixture->GetShape()), xf, p1);
+      PieceRayCaster piece(*fixture, p1);
+      for (int ray = 0; ray < 24; ++ray) {
+        b2RayCastInput in;
+        in.p1 = p1;
+        const double a = 2 * M_PI * ray / 24, length = rng.uniform(0.5, 9.0);
+        in.p2 = p1 + b2Vec2(static_cast<float>(length * std::cos(a)), static_cast<float>(length * std::sin(a)));
+        if (square && ray == 0) in.p2 = p1 + b2Vec2(8.0f, 0.0f), ++parallel;  // along the side
+        in.maxFraction = ray % 3 == 0 ? static_cast<float>(rng.uniform(0.1, 1.0)) : 1.0f;
+        b2RayCastOutput want;
+        const bool hit = shape.RayCast(&want, in, xf, 0);
+        float got = -1.0f, got_piece = -1.0f;
+        ASSERT_EQ(caster.cast(in.p2, in.maxFraction, got), hit) << "ray " << ray;
+        ASSERT_EQ(piece.cast(in.p2, in.maxFraction, got_piece), hit) << "ray " << ray;
+        if (hit) {
+          ASSERT_EQ(got, want.fraction) << "ray " << ray;
+          ASSERT_EQ(got_piece, want.fraction) << "ray " << ray;
+        }
+        (hit ? hits : misses) += 1;
+      }
+      world.DestroyBody(body);
+    }
+  }
+  EXPECT_GT(hits, 1000);  // both answers were met often
+  EXPECT_GT(misses, 1000);
+  EXPECT_EQ(parallel, 200);
+}
+
+TEST(PolygonRayCaster, APieceThatIsNoPolygonIsCastByBox2D) {
+  b2World world(b2Vec2(0, 0));
+  b2BodyDef bd;
+  b2Body* body = world.CreateBody(&bd);
+  b2CircleShape circle;
+  circle.m_p.Set(3.0f, 0.0f);
+  circle.m_radius = 1.0f;
+  b2Fixture* fixture = body->CreateFixture(&circle, 1.0f);
+  PieceRayCaster piece(*fixture, b2Vec2(0.0f, 0.0f));
+  float f = -1.0f;
+  ASSERT_TRUE(piece.cast(b2Vec2(10.0f, 0.0f), 1.0f, f));
+  EXPECT_FLOAT_EQ(f, 0.2f);  // enters the circle at x = 2, a fifth of the way to x = 10
+  EXPECT_FALSE(piece.cast(b2Vec2(0.0f, 10.0f), 1.0f, f));
+  EXPECT_FALSE(piece.cast(b2Vec2(10.0f, 0.0f), 0.1f, f)) << "clipped before the circle";
 }
 
 TEST(RobotBodies, CastsGiveTheFractionsOfAWorldInMetres) {
