@@ -24,56 +24,52 @@ void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* giv
 
   // Every candidate of the 3×3 cells is written, and kept only if within vision: no branch to
   // mispredict per candidate. Then the line of sight thins the kept ones (visit order throughout).
-  auto& tmp = s.candidates;
-  auto& where = s.candidate_positions;
+  auto& seen = s.candidate_slots;
   std::size_t kept = 0;
   const double vision2 = vision * vision;
   grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
-    if (kept == tmp.size())
-      tmp.resize(2 * tmp.size() + 16), where.resize(tmp.size()), s.candidate_index.resize(tmp.size());
-    const Vec2 qj(o.x, o.y);
-    where[kept] = qj;
-    s.candidate_index[kept] = o.index;
-    const Vec2 d = qj - qi;
-    const double dist2 = d.squaredNorm();
-    NeighbourReading& c = tmp[kept];
-    c.offset = d;
-    c.relative_velocity = Vec2(o.vx, o.vy) - pi;
-    c.distance = dist2;  // the square for now
+    if (kept == seen.size()) seen.resize(2 * seen.size() + 16);
+    seen[kept] = &o;
+    const double dist2 = (Vec2(o.x, o.y) - qi).squaredNorm();
     kept += (o.index != i) & (dist2 <= vision2) & (dist2 != 0.0);
   });
-  auto& nb = neighbours[i];
-  nb.clear();
   const bool los = def.line_of_sight && !near.empty();
   const bool indexed = models_on[i];  // the sensor model needs to know who each neighbour is
+  auto& tmp = s.candidates;
+  if (tmp.size() < kept) tmp.resize(kept), s.candidate_index.resize(kept);
+  std::size_t visible = 0;
+  for (std::size_t k = 0; k < kept; ++k) {
+    const NeighbourGrid::Slot& o = *seen[k];
+    const Vec2 qj(o.x, o.y);
+    NeighbourReading& c = tmp[visible];
+    c.offset = qj - qi;
+    c.relative_velocity = Vec2(o.vx, o.vy) - pi;
+    c.distance = std::sqrt(c.offset.squaredNorm());
+    if (los && obstacle_world.blocked(near, qj, c.distance)) continue;
+    s.candidate_index[visible++] = o.index;
+  }
+  auto& nb = neighbours[i];
   auto& index = neighbour_index[i];
   index.clear();
-  for (std::size_t k = 0; k < kept; ++k) {
-    NeighbourReading c = tmp[k];
-    c.distance = std::sqrt(c.distance);
-    if (los && obstacle_world.blocked(near, where[k], c.distance)) continue;
-    nb.push_back(c);
-    if (indexed) index.push_back(s.candidate_index[k]);
-  }
   // Canonical order, so that the sums in the controller never depend on robot indices.
   auto before = [](const NeighbourReading& a, const NeighbourReading& b) {
     return a.offset.x() != b.offset.x() ? a.offset.x() < b.offset.x() : a.offset.y() < b.offset.y();
   };
   if (!indexed) {
+    nb.assign(tmp.begin(), tmp.begin() + static_cast<std::ptrdiff_t>(visible));
     std::sort(nb.begin(), nb.end(), before);
   } else {  // the same order, carrying the indices along (ties, robots on one point, by identity)
     auto& order = s.order;
-    order.resize(nb.size());
-    for (std::size_t k = 0; k < nb.size(); ++k) order[k] = k;
+    order.resize(visible);
+    for (std::size_t k = 0; k < visible; ++k) order[k] = k;
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      if (before(nb[a], nb[b])) return true;
-      if (before(nb[b], nb[a])) return false;
-      return identity[index[a]] < identity[index[b]];
+      if (before(tmp[a], tmp[b])) return true;
+      if (before(tmp[b], tmp[a])) return false;
+      return identity[s.candidate_index[a]] < identity[s.candidate_index[b]];
     });
-    tmp.assign(nb.begin(), nb.end());
-    s.candidate_index.resize(std::max(s.candidate_index.size(), nb.size()));
-    for (std::size_t k = 0; k < nb.size(); ++k) s.candidate_index[k] = index[k];
-    for (std::size_t k = 0; k < nb.size(); ++k) nb[k] = tmp[order[k]], index[k] = s.candidate_index[order[k]];
+    nb.resize(visible);
+    index.resize(visible);
+    for (std::size_t k = 0; k < visible; ++k) nb[k] = tmp[order[k]], index[k] = s.candidate_index[order[k]];
   }
   castRays(i, s, near);
 }

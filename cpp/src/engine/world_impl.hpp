@@ -73,8 +73,8 @@ struct World::Impl {
     std::vector<int> near, now;
     ObstacleWorld::Around around;
     std::vector<ObstacleWorld::Around> block_around;  // a block's, from its monitor to its sensing
+    std::vector<const NeighbourGrid::Slot*> candidate_slots;
     std::vector<NeighbourReading> candidates;
-    std::vector<Vec2> candidate_positions;
     std::vector<int> candidate_index;
     std::vector<std::size_t> order;
     std::vector<std::uint64_t> ids;
