@@ -20,6 +20,14 @@ find_package(Threads REQUIRED)
 
 # Bit-for-bit results across thread counts and builds: no FMA contraction, no fast-math.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+# Link-time optimisation in Release builds: the force laws, the sensing helpers and the Box2D
+# adapter inline across files (3-4 % on swarm_bench's scene). The same IEEE operations either way:
+# the flags above hold at link time too. The sanitizer builds (RelWithDebInfo) stay without it.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT _swarmnav_ipo LANGUAGES CXX)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ${_swarmnav_ipo})
+endif()
 if(SWARMNAV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
