@@ -60,12 +60,16 @@ bool sequentialPass(std::vector<VirtualObstacle>& ring, double threshold, Cluste
 ///   tan(threshold) widened by 1e-9, far beyond the rounding of both products and of atan2) gets
 ///   no atan2: it is never merged, and never the smallest pair of a merge that happens, so its
 ///   value does not matter; it is kept as +∞.
-/// (The angles below the threshold do need atan2: the raw hits of neighbouring rays are all one
-/// ray spacing apart, so their order, ties included, is the order of the rounded atan2 values.)
+/// - Two clusters are one pair: it merges exactly when its angle is below the threshold, and it
+///   needs no atan2 when it is surely below (|a × b| under a·b times tan(threshold) narrowed by
+///   1e-9). A ring's last merge is mostly such a pair.
+/// (The angles compared do need atan2: the raw hits of neighbouring rays are all one ray spacing
+/// apart, so their order, ties included, is the order of the rounded atan2 values.)
 void smallestFirstMerges(std::vector<VirtualObstacle>& ring, double threshold, ClusterAveraging averaging) {
   const bool screen = threshold > 0 && threshold < 1.5;
-  thread_local double tan_of = 0.0, tan_hi = 0.0;  // the threshold is the same call after call
-  if (screen && threshold != tan_of) tan_of = threshold, tan_hi = std::tan(threshold) * (1 + 1e-9);
+  thread_local double tan_of = 0.0, tan_hi = 0.0, tan_lo = 0.0;  // the threshold is the same call after call
+  if (screen && threshold != tan_of)
+    tan_of = threshold, tan_hi = std::tan(threshold) * (1 + 1e-9), tan_lo = std::tan(threshold) * (1 - 1e-9);
   constexpr double kSurelyAbove = std::numeric_limits<double>::infinity();
   auto pairAngle = [&](const Vec2& a, const Vec2& b) {
     if (screen) {
@@ -74,12 +78,25 @@ void smallestFirstMerges(std::vector<VirtualObstacle>& ring, double threshold, C
     }
     return angleBetween(a, b);
   };
+  auto lastPair = [&] {  // two clusters left: merge them if their angle is below the threshold
+    const Vec2 &a = ring[0].mean, &b = ring[1].mean;
+    bool below = false;
+    if (screen) {
+      const double d = a.dot(b), c = std::abs(cross(a, b));
+      if (!(d > 0) || c > d * tan_hi) return;  // surely not below
+      below = c < d * tan_lo;                  // surely below
+    }
+    if (!below && !(angleBetween(a, b) < threshold)) return;
+    ring[0] = merge(ring[0], ring[1], averaging);
+    ring.pop_back();
+  };
   std::size_t m = ring.size();
+  if (m == 2) return lastPair();
   thread_local std::vector<double> angle;  // angle[k]: between ring[k] and ring[(k + 1) % m]
   angle.resize(m);
   for (std::size_t k = 0; k < m; ++k) angle[k] = pairAngle(ring[k].mean, ring[(k + 1) % m].mean);
   while (m > 1) {
-    const std::size_t pairs = m == 2 ? 1 : m;  // two clusters are one pair, not two
+    const std::size_t pairs = m;
     std::size_t best = 0;
     double best_angle = 1e300;
     for (std::size_t k = 0; k < pairs; ++k)
@@ -90,7 +107,7 @@ void smallestFirstMerges(std::vector<VirtualObstacle>& ring, double threshold, C
     ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(bi));
     angle.erase(angle.begin() + static_cast<std::ptrdiff_t>(bi));
     --m;
-    if (m < 2) return;
+    if (m == 2) return lastPair();
     // The merged cluster's index after the erase, and the two pairs it is part of.
     const std::size_t mi = bi == 0 ? m - 1 : best, before = (mi + m - 1) % m;
     angle[before] = pairAngle(ring[before].mean, ring[mi].mean);

@@ -336,6 +336,30 @@ TEST(Clustering, SmallestFirstIsTheDefinitionBitForBit) {
   EXPECT_GT(merges, 100000);  // the rings really were merged, many times
 }
 
+// Two clusters merge without their atan2 only when surely below the threshold: at a threshold
+// equal to their rounded angle they must stay apart, one ulp above it they must merge. The same
+// with a third hit far round the ring (its pairs surely above), where the pair is one of three.
+TEST(Clustering, SmallestFirstDecidesTheLastPairAtTheThresholdByItsRoundedAngle) {
+  std::uint64_t state = 99;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double from = 360.0 * next(), apart = 0.5 + 80.0 * next();
+    std::vector<ObstacleReading> hits = {hitAt(from, 0.3 + 3 * next(), 0), hitAt(from + apart, 0.3 + 3 * next(), 1)};
+    if (trial % 2) hits.push_back(hitAt(from + apart + 150.0, 1.0, 2));
+    const double exact = angleBetween(hits[0].offset, hits[1].offset);
+    for (const double threshold : {exact, std::nextafter(exact, 10.0)}) {
+      std::vector<VirtualObstacle> got;
+      clusterObstacles({hits.data(), hits.size()}, threshold, ClusterAveraging::Plain, ClusterDistance::Nearest, got,
+                       ClusterOrder::SmallestFirst);
+      const std::size_t want = hits.size() - (threshold > exact ? 1 : 0);
+      ASSERT_EQ(got.size(), want) << "trial " << trial << " angle " << exact << " threshold " << threshold;
+    }
+  }
+}
+
 // Two pairs whose angles round to the same double while their tan θ differ: the definition
 // merges the first of the two (ties go to the first pair), whatever order tan θ would give.
 TEST(Clustering, SmallestFirstBreaksRoundedTiesByTheFirstPair) {
