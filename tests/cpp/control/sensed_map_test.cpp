@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <set>
 
 #include "swarmnav/control/make_way.hpp"
@@ -25,6 +26,35 @@ TEST(SensedMap, AHitClosesItsCellAndTheEightAround) {
   EXPECT_EQ(m.level(Vec2(0.75, 1.75)), SensedMap::kClosed);  // cell (1, 3): a diagonal neighbour
   EXPECT_EQ(m.level(Vec2(2.25, 1.25)), SensedMap::kNear);    // two cells off
   EXPECT_EQ(m.level(Vec2(2.75, 1.25)), 0);                   // three cells off: untouched
+}
+
+// A cell of a power of two is found by a product, which is then the quotient bit for bit; any
+// other cell keeps the division. A hit one ulp below a cell border stays in the cell below it.
+TEST(SensedMap, APowerOfTwoCellIsFoundByAProductEqualToTheQuotient) {
+  std::uint64_t state = 5;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (int e = -5; e <= 4; ++e) {
+    const double cell = std::ldexp(1.0, e), inverse = SensedMap::exactInverse(cell);
+    ASSERT_EQ(inverse, 1.0 / cell) << cell;
+    for (int k = 0; k < 3000; ++k) {
+      double v = (next() - 0.5) * 2e4;
+      if (k % 3 == 1) v = std::floor(v / cell) * cell;   // on a border
+      if (k % 3 == 2) v = std::nextafter(std::floor(v / cell) * cell, -1e300);  // just below one
+      ASSERT_EQ(v * inverse, v / cell) << "cell " << cell << " v " << v;
+    }
+  }
+  for (const double cell : {0.05, 0.3, 0.7, 1.5, 3.0, 10.0}) EXPECT_EQ(SensedMap::exactInverse(cell), 0.0) << cell;
+  for (const double cell : {0.25, 0.3}) {
+    SensedMap m(cell);
+    const double border = 2 * cell, below = std::nextafter(border, 0.0);
+    ASSERT_TRUE(m.addHit(Vec2(below, 0.5 * cell)));
+    EXPECT_EQ(m.level(Vec2(1.5 * cell, 0.5 * cell)), SensedMap::kWall) << cell;    // cell 1
+    EXPECT_EQ(m.level(Vec2(border, 0.5 * cell)), SensedMap::kClosed) << cell;      // cell 2
+    EXPECT_TRUE(m.addHit(Vec2(border, 0.5 * cell))) << cell;                      // a cell of its own
+  }
 }
 
 TEST(SensedMap, AHitIsNewExactlyWhenItsCellWasNoWallBefore) {

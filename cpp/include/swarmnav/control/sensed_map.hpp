@@ -18,8 +18,13 @@ class SensedMap {
  public:
   static constexpr std::uint8_t kNear = 1, kClosed = 2, kWall = 3;
 
-  explicit SensedMap(double cell = 0.5) : cell_(cell) {}
+  explicit SensedMap(double cell = 0.5) : cell_(cell), inverse_cell_(exactInverse(cell)) {}
   double cell() const { return cell_; }
+  /// 1 / cell when cell is a power of two (then v · (1 / cell) is v / cell exactly), else 0.
+  static double exactInverse(double cell) {
+    int exponent;
+    return std::frexp(cell, &exponent) == 0.5 ? 1.0 / cell : 0.0;
+  }
   bool empty() const { return tiles_ == 0; }
   /// Number of wall cells; grows whenever a ray hits a cell never hit before.
   int wallCells() const { return walls_; }
@@ -41,7 +46,9 @@ class SensedMap {
             long* expanded = nullptr) const;
 
  private:
-  int cellOf(double v) const { return static_cast<int>(std::floor(v / cell_)); }
+  // v / cell_, as a product when that is the same number (a cell of a power of two: the default).
+  int cellOf(double v) const { return static_cast<int>(std::floor(inverse_cell_ != 0 ? v * inverse_cell_ : v / cell_)); }
+
   // Both halves as unsigned 32-bit words (shifting a negative signed value is undefined).
   static std::uint64_t key(int x, int y) {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) | static_cast<std::uint32_t>(y);
@@ -96,6 +103,7 @@ class SensedMap {
   bool recentWall(int x, int y);
 
   double cell_;
+  double inverse_cell_;  // exactInverse(cell_)
   // The known cells' tiles, an open-addressing table with linear probing (a robot's map is small
   // and there are many robots: 25 bytes a tile of 64 cells, at most 3/4 full, instead of a heap
   // node per cell). A level of 0 is a cell not known (free or unseen); every known cell has at
