@@ -1,5 +1,9 @@
 #include "swarmnav/control/sensed_map.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 
@@ -57,15 +61,32 @@ void SensedMap::raiseAround(int cx, int cy) {
   }
 }
 
+namespace {
+/// Whether `v` is one of the entries: four 4-lane compares where SSE2 is there (every x86-64).
+template <std::size_t N>
+bool contains(const std::array<std::uint32_t, N>& entries, std::uint32_t v) {
+#if defined(__SSE2__)
+  static_assert(N == 16, "four compares of four entries");
+  const __m128i want = _mm_set1_epi32(static_cast<int>(v));
+  const auto* p = reinterpret_cast<const __m128i*>(entries.data());
+  const __m128i hit = _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi32(_mm_loadu_si128(p), want), _mm_cmpeq_epi32(_mm_loadu_si128(p + 1), want)),
+                                   _mm_or_si128(_mm_cmpeq_epi32(_mm_loadu_si128(p + 2), want), _mm_cmpeq_epi32(_mm_loadu_si128(p + 3), want)));
+  return _mm_movemask_epi8(hit) != 0;
+#else
+  bool seen = false;
+  for (std::uint32_t e : entries) seen |= e == v;
+  return seen;
+#endif
+}
+}  // namespace
+
 bool SensedMap::recentWall(int x, int y) {
   if (!recent_based_) recent_base_x_ = x, recent_base_y_ = y, recent_based_ = true;
   const std::int64_t dx = std::int64_t{x} - recent_base_x_, dy = std::int64_t{y} - recent_base_y_;
   if (dx <= INT16_MIN || dx > INT16_MAX || dy <= INT16_MIN || dy > INT16_MAX) return false;  // 32,768 cells off
   const std::uint32_t packed = static_cast<std::uint32_t>(static_cast<std::uint16_t>(dx)) << 16 |
                                static_cast<std::uint16_t>(dy);
-  bool seen = false;
-  for (std::uint32_t e : recent_walls_) seen |= e == packed;
-  if (seen) return true;
+  if (contains(recent_walls_, packed)) return true;
   recent_walls_[recent_next_] = packed;
   recent_next_ = static_cast<std::uint8_t>((recent_next_ + 1) % kRecent);
   return false;
