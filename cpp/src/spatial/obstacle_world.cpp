@@ -352,7 +352,7 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
   std::fill(best, best + rays, 2.0);
   std::fill(clip, clip + rays, 1.0f);
   const b2Vec2 p1(static_cast<float>(from.x()), static_cast<float>(from.y()));
-  const double step = 2 * M_PI / rays;
+  const double per_step = rays / (2 * M_PI);  // rays per radian
   std::uint64_t hits = 0;  // rays (below 64) that hit something
   auto tryRay = [&](const ObstacleWorld::Around::Item& n, PieceRayCaster& caster, int r) {
     const double dx = dirs[r].x(), dy = dirs[r].y();
@@ -383,8 +383,9 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
     // test then runs on each candidate.
     const double x = n.reach / d;
     const double centre = ObstacleWorld::fastAtan2(n.vy, n.vx), half = x / std::sqrt(1 - x * x) + 1e-4;
-    const int k0 = static_cast<int>(std::floor((centre - half) / step)) - 1;
-    const int k1 = static_cast<int>(std::ceil((centre + half) / step)) + 1;
+    // (A product for the quotient: an ulp either way moves no bound by the ray it is widened by.)
+    const int k0 = static_cast<int>(std::floor((centre - half) * per_step)) - 1;
+    const int k1 = static_cast<int>(std::ceil((centre + half) * per_step)) + 1;
     if (k1 - k0 + 1 >= rays) {
       for (int r = 0; r < rays; ++r) tryRay(n, caster, r);
       continue;
