@@ -1,10 +1,11 @@
 #include "spatial/obstacle_world.hpp"
-#include "spatial/polygon_ray_cast.hpp"
 
 #include <box2d/box2d.h>
 
 #include <algorithm>
 #include <cfloat>
+
+#include "spatial/polygon_ray_cast.hpp"
 
 namespace swarmnav {
 namespace {
