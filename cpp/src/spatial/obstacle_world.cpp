@@ -126,26 +126,34 @@ void ObstacleWorld::buildIndex(double cell) const {
     for (std::int64_t y = cellOf(p.lo_y) - 1; y <= cellOf(p.hi_y) + 1; ++y)
       for (std::int64_t x = cellOf(p.lo_x) - 1; x <= cellOf(p.hi_x) + 1; ++x) keyed.push_back({bucket(x, y), x, y, k});
   }
+  // Items in cell order, row by row (y, then x), so that robots sweeping a row of cells read
+  // their lists from consecutive memory; within a cell, ascending piece order. The runs stay
+  // grouped by bucket for the hashed lookup.
   std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
-    if (a.bucket != b.bucket) return a.bucket < b.bucket;
-    if (a.cx != b.cx) return a.cx < b.cx;
     if (a.cy != b.cy) return a.cy < b.cy;
+    if (a.cx != b.cx) return a.cx < b.cx;
     return a.piece < b.piece;
   });
   items_.clear();
-  runs_.clear();
+  items_.reserve(keyed.size());
+  std::vector<CellRun> cells;
+  std::vector<std::uint32_t> cell_bucket;
   start_.assign(buckets + 1, 0);
   for (std::size_t e = 0; e < keyed.size(); ++e) {
     const Keyed& k = keyed[e];
     const Piece& p = pieces_[k.piece];
-    if (e == 0 || k.bucket != keyed[e - 1].bucket || k.cx != keyed[e - 1].cx || k.cy != keyed[e - 1].cy) {
-      runs_.push_back({k.cx, k.cy, static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e)});
+    if (e == 0 || k.cx != keyed[e - 1].cx || k.cy != keyed[e - 1].cy) {
+      cells.push_back({k.cx, k.cy, static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e)});
+      cell_bucket.push_back(k.bucket);
       ++start_[k.bucket + 1];
     }
     items_.push_back({p.cx, p.cy, p.radius, p.lo_x, p.lo_y, p.hi_x, p.hi_y, p.fixture, k.piece});
-    runs_.back().end = static_cast<std::uint32_t>(e + 1);
+    cells.back().end = static_cast<std::uint32_t>(e + 1);
   }
   for (std::uint64_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
+  runs_.resize(cells.size());
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (std::size_t c = 0; c < cells.size(); ++c) runs_[fill[cell_bucket[c]]++] = cells[c];
   // The dense view, when the runs' cells fill their bounding rectangle well enough (at most 16
   // cells a run, or 65,536 cells in all: 8 bytes a cell).
   dense_.clear();
@@ -193,9 +201,8 @@ bool ObstacleWorld::forEachCandidate(const Vec2& c, double r, F&& f) const {
   for (std::int64_t y = cellOf(y0) + 1;; y += 3) {
     for (std::int64_t x = cellOf(x0) + 1;; x += 3) {
       cellList(x, y, [&](const Item& it) {
-        const Piece& p = pieces_[it.piece];
         // Keep it from the first list that has it only: the one whose 3×3 block holds max(lo, x0).
-        const std::int64_t fx = cellOf(std::max(p.lo_x, x0)), fy = cellOf(std::max(p.lo_y, y0));
+        const std::int64_t fx = cellOf(std::max(it.lo_x, x0)), fy = cellOf(std::max(it.lo_y, y0));
         if (fx < x - 1 || fx > x + 1 || fy < y - 1 || fy > y + 1) return;
         f(it);
       });
@@ -214,9 +221,8 @@ void ObstacleWorld::gather(const Vec2& c, double r, std::vector<int>& out) const
   // test (b2TestOverlap: no gap on either axis; on float32 values widened to double, exact).
   const b2Vec2 lo = toB2(Vec2(c.x() - r, c.y() - r)), hi = toB2(Vec2(c.x() + r, c.y() + r));
   const double lx = lo.x, ly = lo.y, hx = hi.x, hy = hi.y;
-  const bool sorted = forEachCandidate(c, r, [&](const Item& it) {
-    const Piece& p = pieces_[it.piece];
-    if (!(lx > p.hi_x || ly > p.hi_y || p.lo_x > hx || p.lo_y > hy)) out.push_back(it.piece);
+  const bool sorted = forEachCandidate(c, r, [&](const Item& it) {  // the item carries the piece's fat box
+    if (!(lx > it.hi_x || ly > it.hi_y || it.lo_x > hx || it.lo_y > hy)) out.push_back(it.piece);
   });
   if (!sorted) std::sort(out.begin(), out.end());
 }
