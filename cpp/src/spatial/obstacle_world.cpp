@@ -23,17 +23,8 @@ struct LeafReader {
   }
 };
 
-}  // namespace
-
-ObstacleWorld::ObstacleWorld() : world_(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f))) {
-  b2BodyDef def;
-  def.type = b2_staticBody;
-  body_ = world_->CreateBody(&def);
-}
-
-ObstacleWorld::~ObstacleWorld() = default;
-
-void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
+/// The fixture of one piece on `body`, its user data the piece index.
+b2Fixture* makeFixture(b2Body* body, const ObstaclePiece& piece, int piece_index) {
   b2FixtureDef fd;
   fd.userData.pointer = static_cast<uintptr_t>(piece_index);
   b2CircleShape circle;
@@ -48,11 +39,25 @@ void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
     polygon.Set(pts, static_cast<int32>(piece.points.size()));
     fd.shape = &polygon;
   }
+  return body->CreateFixture(&fd);
+}
+
+}  // namespace
+
+ObstacleWorld::ObstacleWorld() : world_(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f))) {
+  b2BodyDef def;
+  def.type = b2_staticBody;
+  body_ = world_->CreateBody(&def);
+}
+
+ObstacleWorld::~ObstacleWorld() = default;
+
+void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
   if (static_cast<int>(fixtures_.size()) <= piece_index) {
     fixtures_.resize(piece_index + 1, nullptr);
     shapes_.resize(piece_index + 1);
   }
-  fixtures_[piece_index] = body_->CreateFixture(&fd);
+  fixtures_[piece_index] = makeFixture(body_, piece, piece_index);
   shapes_[piece_index] = piece;
   std::lock_guard<std::mutex> lock(index_mutex_);
   indexed_.store(false, std::memory_order_release);  // the index must be rebuilt
@@ -61,7 +66,39 @@ void ObstacleWorld::add(const ObstaclePiece& piece, int piece_index) {
 void ObstacleWorld::finalize(double cell, bool allow_dense) {
   std::lock_guard<std::mutex> lock(index_mutex_);
   allow_dense_ = allow_dense;
+  recreateInCellOrder(cell);
   buildIndex(cell);
+}
+
+void ObstacleWorld::recreateInCellOrder(double cell) {
+  // Box2D carves fixtures and shapes from its chunks in the order they are made. Made again in
+  // the order of the pieces' cells, row by row, the pieces that neighbouring robots cast their
+  // rays at lie side by side in memory, not scattered as the obstacles came (a cache and TLB miss
+  // each in large fields). The same shapes give the same fat boxes and the same casts.
+  const double inv = 1.0 / cell;
+  std::vector<std::pair<std::array<std::int64_t, 2>, int>> order;
+  order.reserve(fixtures_.size());
+  for (int k = 0; k < size(); ++k) {
+    if (!fixtures_[k]) continue;
+    const ObstaclePiece& s = shapes_[k];
+    Vec2 c = s.center;
+    if (!s.is_circle && !s.points.empty()) {
+      Vec2 lo = s.points[0], hi = s.points[0];
+      for (const Vec2& v : s.points) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+      c = 0.5 * (lo + hi);
+    }
+    const std::int64_t cx = static_cast<std::int64_t>(std::floor(c.x() * inv));
+    const std::int64_t cy = static_cast<std::int64_t>(std::floor(c.y() * inv));
+    order.push_back({{cy, cx}, k});
+  }
+  std::sort(order.begin(), order.end());
+  auto world = std::make_unique<b2World>(b2Vec2(0.0f, 0.0f));
+  b2BodyDef def;
+  def.type = b2_staticBody;
+  b2Body* body = world->CreateBody(&def);
+  for (const auto& [key, k] : order) fixtures_[k] = makeFixture(body, shapes_[k], k);
+  world_ = std::move(world);  // the old world and its fixtures go
+  body_ = body;
 }
 
 void ObstacleWorld::ensureIndex() const {

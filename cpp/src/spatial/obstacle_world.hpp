@@ -129,6 +129,7 @@ class ObstacleWorld {
   };
 
   void ensureIndex() const;
+  void recreateInCellOrder(double cell);  // Box2D's fixtures made again, in the order of their cells
   void buildIndex(double cell) const;
   /// Calls f(const Item&) for every piece whose fat AABB may overlap the square of half-size r
   /// around c (a superset, each piece once, in ascending order when r + slack ≤ the cell size).
