@@ -54,7 +54,11 @@ void RobotBodies::create(const double* pos, const double* vel, const double* rad
   bodies_.resize(n);
   shard_ = n > kLargeCrowd ? kLargeShard : std::clamp(n / kMinShards, kMinShard, kMirrorShard);
   for (int i = 0; i < n; ++i) {
-    if (i % shard_ == 0) worlds_.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
+    if (i % shard_ == 0) {
+      worlds_.push_back(std::make_unique<b2World>(b2Vec2(0.0f, 0.0f)));
+      // No force ever acts on these bodies: Step need not walk every body to clear them.
+      worlds_.back()->SetAutoClearForces(false);
+    }
     b2BodyDef bd;
     bd.type = b2_kinematicBody;
     bd.position = toMirror(pos[2 * i], pos[2 * i + 1], unit_);
