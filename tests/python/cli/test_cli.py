@@ -17,7 +17,7 @@ import pytest
 
 import swarmnav
 from swarmnav import cli
-from support.long_run import LONG_RUN, LONG_RUN_STEPS, _default_sigint
+from support.long_run import LONG_RUN, LONG_RUN_RECORD_EVERY, LONG_RUN_STEPS, _default_sigint
 from support.processes import cpu_seconds, wait_for
 from support.terminal import TerminalRun
 
@@ -85,9 +85,10 @@ def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_pat
     assert metrics["success"] is False and metrics["robots"] == 100
     with np.load(out / "trajectory.npz") as z:
         positions, times = z["positions"], z["times"]
-    assert positions.shape == (metrics["steps"] // 10 + 1, 100, 2)
+    every = LONG_RUN_RECORD_EVERY
+    assert positions.shape == (metrics["steps"] // every + 1, 100, 2)
     assert np.isfinite(positions).all()
-    assert times[-1] == pytest.approx((metrics["steps"] // 10) * 10 * 0.03)
+    assert times[-1] == pytest.approx((metrics["steps"] // every) * every * 0.03)
     run = swarmnav.load_run(out)  # a complete, readable run directory
     assert run.metrics == metrics
     leftovers = [p.name for p in out.iterdir() if p.name.startswith(".")]

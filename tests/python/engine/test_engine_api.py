@@ -154,7 +154,7 @@ def test_run_result_matches_the_step_count():
 
 # --- Ctrl-C ----------------------------------------------------------------------------------
 
-from support.long_run import LONG_RUN, LONG_RUN_STEPS, _default_sigint  # noqa: E402
+from support.long_run import LONG_RUN, LONG_RUN_RECORD_EVERY, LONG_RUN_STEPS, _default_sigint  # noqa: E402
 
 
 _API_INTERRUPT = textwrap.dedent(
@@ -188,7 +188,7 @@ def test_ctrl_c_in_the_api_raises_keyboard_interrupt_carrying_the_result(tmp_pat
     got = json.loads(proc.stdout.splitlines()[-1])
     assert got["interrupted"] is True
     assert 0 < got["steps"] < LONG_RUN_STEPS
-    assert got["frames"] == got["times"] == got["steps"] // 10 + 1
+    assert got["frames"] == got["times"] == got["steps"] // LONG_RUN_RECORD_EVERY + 1
     assert got["robots"] == 100 and got["finite"]
     assert time.monotonic() - started < 60
 
