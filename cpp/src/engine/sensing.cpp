@@ -24,6 +24,8 @@ void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* giv
 
   // Every candidate of the 3×3 cells is written, and kept only if within vision: no branch to
   // mispredict per candidate. Then the line of sight thins the kept ones (visit order throughout).
+  // The robot's own slot holds the very coordinates of qi (the grid is built from pos), so its
+  // offset is exactly zero: the test dist2 != 0, which drops robots on the very same point, drops it too.
   auto& seen = s.candidate_slots;
   std::size_t kept = 0;
   const double vision2 = vision * vision;
@@ -31,12 +33,16 @@ void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* giv
     if (kept == seen.size()) seen.resize(2 * seen.size() + 16);
     seen[kept] = &o;
     const double dist2 = (Vec2(o.x, o.y) - qi).squaredNorm();
-    kept += (o.index != i) & (dist2 <= vision2) & (dist2 != 0.0);
+    kept += (dist2 <= vision2) & (dist2 != 0.0);
   });
   const bool los = def.line_of_sight && !near.empty();
   const bool indexed = models_on[i];  // the sensor model needs to know who each neighbour is
-  auto& tmp = s.candidates;
-  if (tmp.size() < kept) tmp.resize(kept), s.candidate_index.resize(kept);
+  auto& nb = neighbours[i];
+  // Without a sensor model the readings are written straight into the robot's record; with one,
+  // into scratch, to be put in canonical order along with their indices.
+  auto& tmp = indexed ? s.candidates : nb;
+  if (tmp.size() < kept) tmp.resize(kept);
+  if (s.candidate_index.size() < kept) s.candidate_index.resize(kept);
   std::size_t visible = 0;
   for (std::size_t k = 0; k < kept; ++k) {
     const NeighbourGrid::Slot& o = *seen[k];
@@ -48,7 +54,6 @@ void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* giv
     if (los && obstacle_world.blocked(near, qj, c.distance)) continue;
     s.candidate_index[visible++] = o.index;
   }
-  auto& nb = neighbours[i];
   auto& index = neighbour_index[i];
   index.clear();
   // Canonical order, so that the sums in the controller never depend on robot indices.
@@ -56,7 +61,7 @@ void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* giv
     return a.offset.x() != b.offset.x() ? a.offset.x() < b.offset.x() : a.offset.y() < b.offset.y();
   };
   if (!indexed) {
-    nb.assign(tmp.begin(), tmp.begin() + static_cast<std::ptrdiff_t>(visible));
+    nb.resize(visible);
     std::sort(nb.begin(), nb.end(), before);
   } else {  // the same order, carrying the indices along (ties, robots on one point, by identity)
     auto& order = s.order;
