@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "swarmnav/floor_to.hpp"
 #include "swarmnav/vec2.hpp"
 
 namespace swarmnav {
@@ -93,7 +94,7 @@ class NeighbourGrid {
         if (s->cx == x && s->cy == y) f(*s);
     }
   }
-  std::int64_t cellOf(double v) const { return static_cast<std::int64_t>(std::floor(v * inv_cell_)); }
+  std::int64_t cellOf(double v) const { return floorTo<std::int64_t>(v * inv_cell_); }
   std::uint32_t bucket(std::int64_t x, std::int64_t y) const {
     const std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^
                             static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full;

@@ -428,7 +428,7 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
     const double x = n.reach / d;
     const double centre = ObstacleWorld::fastAtan2(n.vy, n.vx), half = x / std::sqrt(1 - x * x) + 1e-4;
     // (A product for the quotient: an ulp either way moves no bound by the ray it is widened by.)
-    const int k0 = static_cast<int>(std::floor((centre - half) * per_step)) - 1;
+    const int k0 = floorTo<int>((centre - half) * per_step) - 1;
     const int k1 = static_cast<int>(std::ceil((centre + half) * per_step)) + 1;
     if (k1 - k0 + 1 >= rays) {
       for (int r = 0; r < rays; ++r) tryRay(n, caster, r);

@@ -17,6 +17,7 @@
 
 #include "spatial/obstacle_piece.hpp"
 #include "swarmnav/control/perception.hpp"
+#include "swarmnav/floor_to.hpp"
 
 class b2Body;
 class b2Fixture;
@@ -136,7 +137,7 @@ class ObstacleWorld {
   /// Returns false when the candidates came unsorted (large r: caller sorts).
   template <class F>
   bool forEachCandidate(const Vec2& c, double r, F&& f) const;
-  std::int64_t cellOf(double v) const { return static_cast<std::int64_t>(std::floor(v * inv_cell_)); }
+  std::int64_t cellOf(double v) const { return floorTo<std::int64_t>(v * inv_cell_); }
   std::uint32_t bucket(std::int64_t x, std::int64_t y) const {
     const std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ull ^
                             static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4Full;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "swarmnav/floor_to.hpp"
 #include "swarmnav/vec2.hpp"
 
 namespace swarmnav {
@@ -47,7 +48,7 @@ class SensedMap {
 
  private:
   // v / cell_, as a product when that is the same number (a cell of a power of two: the default).
-  int cellOf(double v) const { return static_cast<int>(std::floor(inverse_cell_ != 0 ? v * inverse_cell_ : v / cell_)); }
+  int cellOf(double v) const { return floorTo<int>(inverse_cell_ != 0 ? v * inverse_cell_ : v / cell_); }
 
   // Both halves as unsigned 32-bit words (shifting a negative signed value is undefined).
   static std::uint64_t key(int x, int y) {
