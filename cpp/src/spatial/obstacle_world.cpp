@@ -322,10 +322,6 @@ void ObstacleWorld::within(const Around& a, double reach, std::vector<int>& out)
 bool ObstacleWorld::blocked(const Around& a, const Vec2& to, double distance) const {
   if (a.items.empty()) return false;
   const double dx = to.x() - a.origin.x(), dy = to.y() - a.origin.y();
-  b2RayCastInput in;
-  in.p1.Set(static_cast<float>(a.origin.x()), static_cast<float>(a.origin.y()));
-  in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
-  in.maxFraction = 1.0f;
   const double len = distance, len2 = dx * dx + dy * dy;
   for (const Around::Item& n : a.items) {
     // As mayHit, with the centre relative to the origin already at hand.
@@ -334,6 +330,11 @@ bool ObstacleWorld::blocked(const Around& a, const Vec2& to, double distance) co
     const double across = n.vx * dy - n.vy * dx;
     if (!(across * across <= n.reach * n.reach * len2 || len2 == 0.0)) continue;
     if (!n.boxMayMeet(dx, dy)) continue;
+    // Box2D's input only now: most segments pass every piece by before this.
+    b2RayCastInput in;
+    in.p1.Set(static_cast<float>(a.origin.x()), static_cast<float>(a.origin.y()));
+    in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+    in.maxFraction = 1.0f;
     b2RayCastOutput hit;
     if (n.fixture->RayCast(&hit, in, 0)) return true;
   }
