@@ -12,7 +12,10 @@ class PolygonRayCaster {
  public:
   /// Rays from p1 (world frame, float as Box2D takes it) against `shape` placed by `xf`.
   PolygonRayCaster(const b2PolygonShape& shape, const b2Transform& xf, const b2Vec2& p1)
-      : shape_(&shape), xf_(xf), p1_(b2MulT(xf.q, p1 - xf.p)) {}
+      : shape_(&shape), xf_(xf), p1_(b2MulT(xf.q, p1 - xf.p)) {
+    // Each side's numerator depends on the start alone: worked out once, not once per ray.
+    for (int i = 0; i < shape.m_count; ++i) numerator_[i] = b2Dot(shape.m_normals[i], shape.m_vertices[i] - p1_);
+  }
   PolygonRayCaster() = default;  // casts nothing until assigned
 
   /// What shape.RayCast(p1 → p2, max_fraction) answers: true and the fraction of the closest
@@ -22,7 +25,7 @@ class PolygonRayCaster {
     float lower = 0.0f, upper = max_fraction;
     int index = -1;
     for (int i = 0; i < shape_->m_count; ++i) {
-      const float numerator = b2Dot(shape_->m_normals[i], shape_->m_vertices[i] - p1_);
+      const float numerator = numerator_[i];
       const float denominator = b2Dot(shape_->m_normals[i], d);
       if (denominator == 0.0f) {
         if (numerator < 0.0f) return false;  // parallel to this side and outside it
@@ -43,6 +46,7 @@ class PolygonRayCaster {
   const b2PolygonShape* shape_ = nullptr;
   b2Transform xf_{b2Vec2(0.0f, 0.0f), b2Rot(0.0f)};
   b2Vec2 p1_{0.0f, 0.0f};  // the start in the polygon's frame
+  float numerator_[b2_maxPolygonVertices] = {};  // side i: b2Dot(normal i, vertex i − p1_)
 };
 
 /// One piece's casts from one start: PolygonRayCaster for a polygon, Box2D's own RayCast for
