@@ -37,20 +37,38 @@ std::size_t SensedMap::tileSlot(int tx, int ty) {
   return i;
 }
 
+namespace {
+/// Each 2-bit field of a and b, the larger of the two: the high bit is either's; the low bit is
+/// both lows' or where the high bits agree, else the low bit of the one whose high bit is set.
+std::uint64_t fieldMax(std::uint64_t a, std::uint64_t b) {
+  constexpr std::uint64_t kLow = 0x5555555555555555ull;
+  const std::uint64_t a_hi = (a >> 1) & kLow, b_hi = (b >> 1) & kLow, a_lo = a & kLow, b_lo = b & kLow;
+  const std::uint64_t differ = a_hi ^ b_hi;
+  const std::uint64_t lo = (~differ & (a_lo | b_lo)) | (differ & a_hi & a_lo) | (differ & b_hi & b_lo);
+  return ((a_hi | b_hi) << 1) | lo;
+}
+}  // namespace
+
 void SensedMap::raiseAround(int cx, int cy) {
   // Tile by tile over the 5 × 5 cells: a wall on (cx, cy), closed cells round it, near cells
-  // round those; each cell keeps the highest level it was given.
+  // round those; each cell keeps the highest level it was given. A tile row is 16 bits of one
+  // word, so each row of the 5 × 5 is raised at once: its five levels from cx − 2 on, as 2-bit
+  // fields, moved to where cell cx − 2 lies in the row (cut at the tile's edges).
+  static constexpr std::uint32_t kRowLevels[3] = {
+      kNear | kClosed << 2 | kWall << 4 | kClosed << 6 | kNear << 8,     // the wall's own row
+      kNear | kClosed << 2 | kClosed << 4 | kClosed << 6 | kNear << 8,   // a row next to it
+      kNear | kNear << 2 | kNear << 4 | kNear << 6 | kNear << 8};        // two rows off
   for (int ty = tileOf(cy - 2); ty <= tileOf(cy + 2); ++ty)
     for (int tx = tileOf(cx - 2); tx <= tileOf(cx + 2); ++tx) {
       std::uint64_t* words = levelWords(tileSlot(tx, ty));
-      for (int y = std::max(cy - 2, ty * kTile); y <= std::min(cy + 2, ty * kTile + kTile - 1); ++y)
-        for (int x = std::max(cx - 2, tx * kTile); x <= std::min(cx + 2, tx * kTile + kTile - 1); ++x) {
-          const int ring = std::max(std::abs(x - cx), std::abs(y - cy));
-          const std::uint64_t to = ring == 0 ? kWall : ring == 1 ? kClosed : kNear;
-          const int bit = cellBit(x, y);
-          std::uint64_t& word = words[bit >> 6];
-          if (to > ((word >> (bit & 63)) & 3)) word = (word & ~(std::uint64_t{3} << (bit & 63))) | (to << (bit & 63));
-        }
+      const int shift = 2 * (cx - 2 - tx * kTile);  // of cell cx − 2 in a row of this tile: −8 .. 14
+      for (int y = std::max(cy - 2, ty * kTile); y <= std::min(cy + 2, ty * kTile + kTile - 1); ++y) {
+        const std::uint32_t levels = kRowLevels[std::abs(y - cy)];
+        const std::uint64_t row = (shift >= 0 ? levels << shift : levels >> -shift) & 0xffffu;
+        const int bit = 2 * kTile * (y - ty * kTile);  // the row's first bit in the tile's two words
+        std::uint64_t& word = words[bit >> 6];
+        word = fieldMax(word, row << (bit & 63));
+      }
     }
   if (hi_x_ < lo_x_) {
     lo_x_ = cx - 2, hi_x_ = cx + 2;

@@ -1,6 +1,7 @@
 // The robot's own map and the way over it: expected values from the cell geometry by hand.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <set>
@@ -54,6 +55,39 @@ TEST(SensedMap, APowerOfTwoCellIsFoundByAProductEqualToTheQuotient) {
     EXPECT_EQ(m.level(Vec2(1.5 * cell, 0.5 * cell)), SensedMap::kWall) << cell;    // cell 1
     EXPECT_EQ(m.level(Vec2(border, 0.5 * cell)), SensedMap::kClosed) << cell;      // cell 2
     EXPECT_TRUE(m.addHit(Vec2(border, 0.5 * cell))) << cell;                      // a cell of its own
+  }
+}
+
+// Every cell's level is the highest any wall gives it: 3 on the wall, 2 next to it (the eight
+// around), 1 two off (Chebyshev distance), 0 beyond; worked out here cell by cell from the wall
+// cells, for hits scattered over many tiles (both signs, tile edges and corners) and in clumps.
+TEST(SensedMap, EveryCellHasTheHighestLevelAnyWallGivesIt) {
+  std::uint64_t state = 17;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (int trial = 0; trial < 60; ++trial) {
+    SensedMap m(0.5);
+    std::set<std::pair<int, int>> walls;
+    const double spread = trial % 3 == 0 ? 2.0 : (trial % 3 == 1 ? 8.0 : 30.0);  // metres
+    const int hits = 1 + trial * 3;
+    for (int k = 0; k < hits; ++k) {
+      const Vec2 at((next() - 0.5) * spread, (next() - 0.5) * spread);
+      m.addHit(at);
+      walls.insert({static_cast<int>(std::floor(at.x() / 0.5)), static_cast<int>(std::floor(at.y() / 0.5))});
+    }
+    ASSERT_EQ(m.wallCells(), static_cast<int>(walls.size()));
+    const int reach = static_cast<int>(spread / 0.5) + 4;
+    for (int y = -reach; y <= reach; ++y)
+      for (int x = -reach; x <= reach; ++x) {
+        int want = 0;
+        for (const auto& [wx, wy] : walls) {
+          const int ring = std::max(std::abs(x - wx), std::abs(y - wy));
+          want = std::max(want, ring == 0 ? 3 : ring == 1 ? 2 : ring == 2 ? 1 : 0);
+        }
+        ASSERT_EQ(m.level(Vec2((x + 0.5) * 0.5, (y + 0.5) * 0.5)), want) << "trial " << trial << " cell " << x << ", " << y;
+      }
   }
 }
 
