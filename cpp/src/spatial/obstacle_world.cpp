@@ -329,16 +329,21 @@ bool ObstacleWorld::blocked(const Around& a, const Vec2& to, double distance) co
     if (along < -n.reach * len || along > len2 + n.reach * len) continue;
     const double across = n.vx * dy - n.vy * dx;
     if (!(across * across <= n.reach * n.reach * len2 || len2 == 0.0)) continue;
-    if (!n.boxMayMeet(dx, dy)) continue;
-    // Box2D's input only now: most segments pass every piece by before this.
-    b2RayCastInput in;
-    in.p1.Set(static_cast<float>(a.origin.x()), static_cast<float>(a.origin.y()));
-    in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
-    in.maxFraction = 1.0f;
-    b2RayCastOutput hit;
-    if (n.fixture->RayCast(&hit, in, 0)) return true;
+    if (segmentMeets(n, a.origin, to)) return true;
   }
   return false;
+}
+
+bool ObstacleWorld::segmentMeets(const Around::Item& n, const Vec2& from, const Vec2& to) {
+  // A call of its own (not inlined): the box test's terms would otherwise be worked out ahead of
+  // the loop above for every segment, though most segments pass every piece by before this.
+  if (!n.boxMayMeet(to.x() - from.x(), to.y() - from.y())) return false;
+  b2RayCastInput in;
+  in.p1.Set(static_cast<float>(from.x()), static_cast<float>(from.y()));
+  in.p2.Set(static_cast<float>(to.x()), static_cast<float>(to.y()));
+  in.maxFraction = 1.0f;
+  b2RayCastOutput hit;
+  return n.fixture->RayCast(&hit, in, 0);
 }
 
 bool ObstacleWorld::mayHit(int k, const Vec2& from, const Vec2& to) const {

@@ -145,6 +145,9 @@ class ObstacleWorld {
   }
   /// Whether a segment from→to could hit piece k (conservative: false only when it surely cannot).
   bool mayHit(int k, const Vec2& from, const Vec2& to) const;
+  /// blocked()'s last steps for one piece whose circle the segment from→to meets: the box test,
+  /// then Box2D's cast.
+  __attribute__((noinline)) static bool segmentMeets(const Around::Item& n, const Vec2& from, const Vec2& to);
   /// The gathers' test: a bounding circle (centre dx, dy from the query point) within `reach` of
   /// it, give or take `margin`. One expression, so that gatherDisk, around and within, which must
   /// agree piece for piece, compute the very same bits.
