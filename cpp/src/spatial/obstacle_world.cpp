@@ -381,8 +381,10 @@ double ObstacleWorld::rayCast(const std::vector<int>& pieces, const Vec2& from, 
 
 namespace {
 
-template <class F>
-void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&& hit) {
+/// Casts the ring; then calls hits(count) with the number of rays that hit and hit(k, fraction)
+/// for each of them, in ray order.
+template <class Count, class F>
+void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, Count&& hits_are, F&& hit) {
   if (a.items.empty()) return;
   const double length = a.length;
   const Vec2& from = a.origin;
@@ -447,12 +449,16 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
     }
   }
   if (rays <= 64) {
+    hits_are(__builtin_popcountll(hits));
     for (; hits; hits &= hits - 1) {  // the rays that hit, in ray order
       const int r = __builtin_ctzll(hits);
       hit(r, best[r]);
     }
     return;
   }
+  int count = 0;
+  for (int r = 0; r < rays; ++r) count += best[r] <= 1.0;
+  hits_are(count);
   for (int r = 0; r < rays; ++r)
     if (best[r] <= 1.0) hit(r, best[r]);
 }
@@ -461,11 +467,15 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, F&
 
 void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, std::vector<ObstacleReading>& readings) const {
   const double length = a.length;
-  castRingWith(a, dirs, rays, [&](int k, double f) { readings.push_back({dirs[k] * (f * length), f * length, k}); });
+  // Room for every hit at once, then plain stores: no capacity test and call a hit.
+  std::size_t next = readings.size();
+  castRingWith(
+      a, dirs, rays, [&](int count) { readings.resize(next + static_cast<std::size_t>(count)); },
+      [&](int k, double f) { readings[next++] = {dirs[k] * (f * length), f * length, k}; });
 }
 
 void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, double* fraction) const {
-  castRingWith(a, dirs, rays, [&](int k, double f) { fraction[k] = f; });
+  castRingWith(a, dirs, rays, [](int) {}, [&](int k, double f) { fraction[k] = f; });
 }
 
 }  // namespace swarmnav
