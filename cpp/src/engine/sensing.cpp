@@ -27,10 +27,10 @@ void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* giv
   // The robot's own slot holds the very coordinates of qi (the grid is built from pos), so its
   // offset is exactly zero: the test dist2 != 0, which drops robots on the very same point, drops it too.
   auto& seen = s.candidate_slots;
+  if (seen.size() < grid.nearBound()) seen.resize(grid.nearBound());  // room for every candidate
   std::size_t kept = 0;
   const double vision2 = vision * vision;
   grid.forEachNearSlot(qi, [&](const NeighbourGrid::Slot& o) {
-    if (kept == seen.size()) seen.resize(2 * seen.size() + 16);
     seen[kept] = &o;
     const double dist2 = (Vec2(o.x, o.y) - qi).squaredNorm();
     kept += (dist2 <= vision2) & (dist2 != 0.0);

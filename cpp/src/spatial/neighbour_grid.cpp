@@ -38,7 +38,9 @@ void NeighbourGrid::build(const double* positions, int n, double cell, const dou
   }
   start_.assign(keys + 1, 0);
   for (int i = 0; i < n; ++i) ++start_[key_of_[i] + 1];
-  for (std::uint64_t k = 0; k < keys; ++k) start_[k + 1] += start_[k];
+  std::uint32_t fullest = 0;  // robots in the fullest cell (or bucket, which holds whole cells)
+  for (std::uint64_t k = 0; k < keys; ++k) fullest = std::max(fullest, start_[k + 1]), start_[k + 1] += start_[k];
+  near_bound_ = std::min<std::size_t>(static_cast<std::size_t>(n), 9 * std::size_t{fullest});
   // Stable counting sort: within a cell (or bucket) robots stay in index order.
   fill_.assign(start_.begin(), start_.end() - 1);
   std::vector<Slot>& out = slots_;

@@ -72,6 +72,9 @@ class NeighbourGrid {
   }
 
   double cellSize() const { return cell_; }
+  /// At least the number of robots forEachNearSlot visits around any point (nine times the
+  /// fullest cell's, at most all): room enough to keep every one of them.
+  std::size_t nearBound() const { return near_bound_; }
 
  private:
   /// Calls f for the robots of cells x0..x1 of row y, cell by cell.
@@ -105,6 +108,7 @@ class NeighbourGrid {
   bool dense_ = false;
   std::int64_t x0_ = 0, y0_ = 0, width_ = 0, height_ = 0;  // the dense rectangle, in cells
   std::uint64_t mask_ = 0;
+  std::size_t near_bound_ = 0;
   std::vector<std::uint32_t> key_of_, start_, fill_;  // key: dense cell index or hash bucket
   std::vector<Slot> slots_;
 };

@@ -67,6 +67,37 @@ TEST(NeighbourGrid, DenseAndHashedLayoutsVisitTheSameRobotsInTheSameOrder) {
   }
 }
 
+// nearBound() leaves room for every robot a 3×3 query visits: at robots and anywhere around them,
+// in both layouts, for spread-out crowds, a clump of robots on a few cells, and all on one point.
+TEST(NeighbourGrid, NearBoundCoversEveryQuery) {
+  Rng rng{23};
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE(trial);
+    const int n = 30 + 300 * trial;
+    std::vector<double> pos(2 * n);
+    for (int i = 0; i < n; ++i) {
+      const double spread = trial % 3 == 0 ? 100.0 : (trial % 3 == 1 ? (i % 4 ? 3.0 : 60.0) : 0.0);
+      pos[2 * i] = rng.uniform(-spread, spread), pos[2 * i + 1] = rng.uniform(-spread, spread);
+    }
+    for (const bool allow_dense : {true, false}) {
+      NeighbourGrid grid;
+      grid.build(pos.data(), n, 4.0, nullptr, nullptr, allow_dense);
+      EXPECT_LE(grid.nearBound(), static_cast<std::size_t>(n));
+      std::size_t most = 0;
+      for (int q = 0; q < 600; ++q) {
+        const Vec2 p = q < n ? Vec2(pos[2 * q], pos[2 * q + 1]) : Vec2(rng.uniform(-110, 110), rng.uniform(-110, 110));
+        std::size_t visited = 0;
+        grid.forEachNearSlot(p, [&](const NeighbourGrid::Slot&) { ++visited; });
+        ASSERT_LE(visited, grid.nearBound()) << "query " << q << (allow_dense ? " dense" : " hashed");
+        most = std::max(most, visited);
+      }
+      if (trial % 3 == 2) {
+        EXPECT_EQ(most, static_cast<std::size_t>(n));  // all on one point
+      }
+    }
+  }
+}
+
 TEST(ObstacleIndex, FastAtan2IsWithin2e6Radians) {
   // castRing picks candidate rays by this angle, widened by 1e-4 rad and a ray: the error must stay far below.
   Rng rng{3};
