@@ -437,15 +437,17 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, Co
     const double centre = ObstacleWorld::fastAtan2(n.vy, n.vx), half = x / std::sqrt(1 - x * x) + 1e-4;
     // (A product for the quotient: an ulp either way moves no bound by the ray it is widened by.)
     const int k0 = floorTo<int>((centre - half) * per_step) - 1;
-    const int k1 = static_cast<int>(std::ceil((centre + half) * per_step)) + 1;
+    const int k1 = -floorTo<int>(-((centre + half) * per_step)) + 1;  // ceil(v) = −floor(−v), exactly
     if (k1 - k0 + 1 >= rays) {
       for (int r = 0; r < rays; ++r) tryRay(n, caster, r);
       continue;
     }
+    int r = k0;  // ray k mod rays, for k from k0 to k1 (k stays within a turn or so either side)
+    while (r < 0) r += rays;
+    while (r >= rays) r -= rays;
     for (int k = k0; k <= k1; ++k) {
-      int r = k < 0 ? k + rays : (k >= rays ? k - rays : k);  // k stays within one turn either side
-      if (r < 0 || r >= rays) r = ((k % rays) + rays) % rays;
       tryRay(n, caster, r);
+      if (++r == rays) r = 0;
     }
   }
   if (rays <= 64) {
