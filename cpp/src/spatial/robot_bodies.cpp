@@ -20,14 +20,17 @@ constexpr int kMinShards = 8, kMinShard = 16;
 /// 74 MB below shards of 512, and 15 MB below shards of 2,048); a deeper tree costs little now
 /// that bodies are rarely re-inserted (kLooseUnit below).
 constexpr int kLargeCrowd = 200000, kLargeShard = 8192;
-/// Unless rays are cast against them, the mirror's Box2D worlds measure in units of 8 m. Box2D
+/// Unless rays are cast against them, the mirror's Box2D worlds measure in units of 32 m. Box2D
 /// grows each body's box in its tree by a fixed 0.1 unit and re-inserts the body once it leaves
-/// that box: in metres a robot left it every step or two; in 8 m units the margin is 0.8 m. A power
-/// of two scales float32 exactly, so every body, box and ray cast fraction is the one the metre
-/// world would give (a ray shorter than 2.8 mm, |r|² below Box2D's epsilon in these units, starts
-/// and ends inside the robot's own 1 cm body). Robots that see robots cast 32 rays a step through
-/// the tree, and its loose boxes would cost them more than the re-insertions: metres then.
-constexpr float kLooseUnit = 0.125f;
+/// that box: in metres a robot left it every step or two; in 32 m units the margin is 3.2 m (1.5 %
+/// fewer instructions on the standard scene than 8 m units, whose 0.8 m margin a robot left every
+/// few steps; 64 m units cost more again: each re-insertion then meets many more loose boxes). A
+/// power of two scales float32 exactly, so every body and box is the one the metre world would
+/// give, and so would every ray cast fraction but that of a ray shorter than 11 mm (|r|² below
+/// Box2D's epsilon in these units; the test casts rays of 0.5 m and more). Robots that see robots
+/// cast 32 rays a step through the tree, and its loose boxes would cost them more than the
+/// re-insertions: metres then, and no ray is ever cast in these units.
+constexpr float kLooseUnit = 0.03125f;
 b2Vec2 toMirror(double x, double y, float unit) {
   return b2Vec2(static_cast<float>(x) * unit, static_cast<float>(y) * unit);
 }

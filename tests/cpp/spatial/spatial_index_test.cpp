@@ -327,7 +327,7 @@ TEST(PolygonRayCaster, APieceThatIsNoPolygonIsCastByBox2D) {
 }
 
 TEST(RobotBodies, CastsGiveTheFractionsOfAWorldInMetres) {
-  // The mirror keeps its bodies in its own units (robot_bodies.cpp: 8 m, or metres when rays are
+  // The mirror keeps its bodies in its own units (robot_bodies.cpp: 32 m, or metres when rays are
   // cast often); every fraction must be the one of plain Box2D bodies in metres at the float32 of
   // the same state. 300 robots (several
   // mirror worlds), near the origin and 900 km away, each state twice (moved between).
