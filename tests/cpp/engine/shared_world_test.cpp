@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -142,7 +143,13 @@ TEST(SharedWorld, ReadsDuringTheStepsAreWholeAndChangeNothing) {
   std::thread r1(reader, 0), r2(reader, 3);
   {
     SharedWorld::Stepper s(sw);
-    for (std::int64_t k = 0; k < steps; ++k) s.chunk(1);
+    for (std::int64_t k = 0; k < steps; ++k) {
+      s.chunk(1);
+      // Halfway, let the readers in between two chunks (the 160 steps take some 0.1 s: on a busy
+      // host the reader threads may not have run at all by the end), for 10 s at most.
+      if (k == steps / 2)
+        for (int wait = 0; wait < 10000 && reads.load() == 0; ++wait) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
   }
   done = true;
   r1.join();
