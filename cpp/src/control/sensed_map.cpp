@@ -174,11 +174,14 @@ struct Node {
   std::int32_t cell;
 };
 // The heap's order: lower f first; on equal f the deeper node (higher g), then the lower cell.
-bool after(const Node& a, const Node& b) {
-  if (a.f != b.f) return a.f > b.f;
-  if (a.g != b.g) return a.g < b.g;
-  return a.cell > b.cell;
-}
+// (A type, not a function: the heap's sift loops then compare inline instead of by a call.)
+struct After {
+  bool operator()(const Node& a, const Node& b) const {
+    if (a.f != b.f) return a.f > b.f;
+    if (a.g != b.g) return a.g < b.g;
+    return a.cell > b.cell;
+  }
+};
 
 // One thread's search scratch, kept between plans. A cell's entries belong to the current plan
 // only when its stamp is the plan's, so a plan touches the cells it searches, not the whole box.
@@ -251,7 +254,7 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   };
   const auto push = [&](std::uint32_t g, int i) {
     s.open.push_back({g + heuristic(i), g, i});
-    std::push_heap(s.open.begin(), s.open.end(), after);
+    std::push_heap(s.open.begin(), s.open.end(), After{});
   };
   const int start = (sy - ly) * w + (sx - lx);
   s.seen_stamp[start] = s.stamp, s.g[start] = 0, s.parent[start] = -1;
@@ -264,7 +267,7 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
   // the straight and the diagonal way, 140,000 cells on a 2,000-cell way).
   int found = inGoal(start) ? start : -1;
   while (found < 0 && !s.open.empty()) {
-    std::pop_heap(s.open.begin(), s.open.end(), after);
+    std::pop_heap(s.open.begin(), s.open.end(), After{});
     const Node top = s.open.back();
     s.open.pop_back();
     const int i = top.cell;
