@@ -252,24 +252,36 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
     const double cost = kStraight * (hi - lo - slack) + kDiagonal * lo;
     return cost > 0 ? static_cast<std::uint32_t>(cost) : 0u;
   };
-  const auto push = [&](std::uint32_t g, int i) {
-    s.open.push_back({g + heuristic(i), g, i});
+  const auto push = [&](const Node& node) {
+    s.open.push_back(node);
     std::push_heap(s.open.begin(), s.open.end(), After{});
   };
   const int start = (sy - ly) * w + (sx - lx);
   s.seen_stamp[start] = s.stamp, s.g[start] = 0, s.parent[start] = -1;
-  push(0, start);
+  push({heuristic(start), 0, start});
   const auto inGoal = [&](int i) { return (centre(i) - goal).norm() <= reach; };
   static const int DX[8] = {1, -1, 0, 0, 1, 1, -1, -1}, DY[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   // The search ends when it reaches a goal cell, not when it takes one off the heap: the goal disc
   // lies below the heuristic's reach, so a goal cell's f is a little above the f that the cells
   // on the way share, and waiting for it would expand every one of them first (the band between
   // the straight and the diagonal way, 140,000 cells on a 2,000-cell way).
+  //
+  // The best node an expansion pushes is held out of the heap while it still comes before the
+  // heap's top, and taken next: on the way to the goal it usually does (same f, deeper), and
+  // would otherwise climb the whole heap only to leave it at once. Which node comes next is
+  // decided by the same order either way, so the search expands the same cells in the same order.
   int found = inGoal(start) ? start : -1;
-  while (found < 0 && !s.open.empty()) {
-    std::pop_heap(s.open.begin(), s.open.end(), After{});
-    const Node top = s.open.back();
-    s.open.pop_back();
+  Node held{};
+  bool holding = false;
+  while (found < 0 && (holding || !s.open.empty())) {
+    Node top;
+    if (holding) {
+      top = held, holding = false;
+    } else {
+      std::pop_heap(s.open.begin(), s.open.end(), After{});
+      top = s.open.back();
+      s.open.pop_back();
+    }
     const int i = top.cell;
     if (top.g > s.g[i]) continue;  // a way to it that was cheaper came first
     if (expanded) ++*expanded;
@@ -292,9 +304,17 @@ bool SensedMap::plan(const Vec2& from, const Vec2& goal, double goal_radius, dou
           found = j;
           break;
         }
-        push(ng, j);
+        const Node node{ng + heuristic(j), ng, j};
+        if (!holding) {
+          held = node, holding = true;
+        } else if (After{}(held, node)) {
+          push(held), held = node;
+        } else {
+          push(node);
+        }
       }
     }
+    if (holding && !s.open.empty() && After{}(held, s.open.front())) push(held), holding = false;
   }
   if (found < 0) return false;
   for (int i = found; i >= 0; i = s.parent[i]) path.push_back(centre(i));
