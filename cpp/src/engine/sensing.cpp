@@ -83,13 +83,16 @@ void World::Impl::castRays(int i, Scratch& s, const ObstacleWorld::Around& near)
   const RobotDef& r = robots[i];
   const double vision = r.vision_radius;
   auto& rd = readings[i];
-  rd.clear();
   const auto& dirs = *ray_table_of[i];
   if (!r.sensing.rays_hit_robots) {
-    if (near.empty()) return;  // nothing within range: every ray would miss
-    obstacle_world.castRing(near, dirs.data(), r.rays, rd);  // {dirs[k]·(f·vision), f·vision, k} per hit
+    if (near.empty()) {  // nothing within range: every ray would miss
+      rd.clear();
+      return;
+    }
+    obstacle_world.castRing(near, dirs.data(), r.rays, rd);  // rd = {dirs[k]·(f·vision), f·vision, k} per hit
     return;
   }
+  rd.clear();
   // A lidar that sees robots: the closest of the obstacle hit and the hit among the robots'
   // Box2D bodies (float32, as Box2D casts), ray by ray.
   auto& f_obstacle = s.ray_fraction;

@@ -451,7 +451,9 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, Co
     }
   }
   if (rays <= 64) {
-    hits_are(__builtin_popcountll(hits));
+    int count = 0;  // (a loop over the set bits: x86-64's baseline has no popcount instruction)
+    for (std::uint64_t h = hits; h; h &= h - 1) ++count;
+    hits_are(count);
     for (; hits; hits &= hits - 1) {  // the rays that hit, in ray order
       const int r = __builtin_ctzll(hits);
       hit(r, best[r]);
@@ -469,11 +471,14 @@ void castRingWith(const ObstacleWorld::Around& a, const Vec2* dirs, int rays, Co
 
 void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, std::vector<ObstacleReading>& readings) const {
   const double length = a.length;
-  // Room for every hit at once, then plain stores: no capacity test and call a hit.
-  std::size_t next = readings.size();
+  // Sized for every hit at once, then plain stores: no capacity test and call a hit. Resized from
+  // what the record held a step before, it mostly shrinks or stays: no new element to set up.
+  std::size_t next = 0;
+  bool cast = false;
   castRingWith(
-      a, dirs, rays, [&](int count) { readings.resize(next + static_cast<std::size_t>(count)); },
+      a, dirs, rays, [&](int count) { readings.resize(static_cast<std::size_t>(count)), cast = true; },
       [&](int k, double f) { readings[next++] = {dirs[k] * (f * length), f * length, k}; });
+  if (!cast) readings.clear();  // no piece around: no reading
 }
 
 void ObstacleWorld::castRing(const Around& a, const Vec2* dirs, int rays, double* fraction) const {

@@ -98,9 +98,10 @@ class ObstacleWorld {
 
   /// The ring of range rays from a.origin, each of length a.length: for every k, the ray
   /// origin→origin + dirs[k]·length is cast exactly as rayCast(pieces, origin, that end) would;
-  /// each ray that hits (fraction f ≤ 1) appends the reading {dirs[k]·(f·length), f·length, k}
-  /// to `out`, in ray order. dirs must be unit vectors at angles 2πk/rays (the candidate rays of
-  /// a piece come from its angular extent; the exact culling test then runs on each).
+  /// `out` becomes the readings {dirs[k]·(f·length), f·length, k} of the rays that hit (fraction
+  /// f ≤ 1), in ray order (what it held before is replaced: a robot's record of the last step
+  /// keeps its room). dirs must be unit vectors at angles 2πk/rays (the candidate rays of a piece
+  /// come from its angular extent; the exact culling test then runs on each).
   void castRing(const Around& a, const Vec2* dirs, int rays, std::vector<ObstacleReading>& out) const;
   /// The same ring, as fractions: fraction[k] = the hit's fraction of a.length for each ray k that
   /// hits; the other entries are left as they were.
