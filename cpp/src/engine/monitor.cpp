@@ -16,6 +16,9 @@ namespace {
 /// exactly two radii apart, or placed exactly at an obstacle's surface, passes despite rounding.
 constexpr double kTouchTolerance = 1e-9;
 
+/// How many robots ahead the monitor asks for a robot's definition.
+constexpr int kPrefetchAhead = 4;
+
 std::string metres(double v) {
   std::ostringstream s;
   s << std::setprecision(3) << v;
@@ -121,7 +124,15 @@ void World::Impl::monitorBlock(std::int64_t block_index, Scratch& s, std::vector
   blk = BlockSummary{};
   const int lo = static_cast<int>(block_index * block), hi = std::min(n(), lo + static_cast<int>(block));
   if (arounds && static_cast<int>(arounds->size()) < hi - lo) arounds->resize(hi - lo);
+  // A robot's definition (256 bytes) is first read here in a step, from memory: each is asked
+  // for a few robots ahead (the block's sensing, deciding and integration then find them in cache).
+  const auto prefetch = [&](int j) {
+    const char* def = reinterpret_cast<const char*>(&robots[j]);
+    for (std::size_t b = 0; b < sizeof(RobotDef); b += 64) __builtin_prefetch(def + b);
+  };
+  for (int j = lo; j < std::min(hi, lo + kPrefetchAhead); ++j) prefetch(j);
   for (int i = lo; i < hi; ++i) {
+    if (i + kPrefetchAhead < hi) prefetch(i + kPrefetchAhead);
     monitorRobot(i, s, arounds ? &(*arounds)[i - lo] : nullptr);
     blk.rr = std::min(blk.rr, clear_rr[i]);
     blk.ro = std::min(blk.ro, clear_ro[i]);
