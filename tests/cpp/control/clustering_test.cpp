@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "support/rng.hpp"
 #include "swarmnav/control/clustering.hpp"
 
 using namespace swarmnav;
@@ -296,11 +297,8 @@ std::vector<VirtualObstacle> referenceSmallestFirst(const std::vector<ObstacleRe
 // measuring everything afresh. Random rings of ray hits (runs of neighbouring rays on one
 // obstacle, lone hits, exactly equal spacings for ties), many thresholds, both averagings.
 TEST(Clustering, SmallestFirstIsTheDefinitionBitForBit) {
-  std::uint64_t state = 12345;
-  auto next = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
+  test_support::Rng rng{12345};
+  auto next = [&] { return rng.uniform(0.0, 1.0); };
   const double thresholds_deg[] = {1, 5, 11.25, 11.25 + 1e-9, 11.25 - 1e-9, 20, 25, 45, 60, 85.9, 89, 100, 170, 180};
   int cases = 0, merges = 0;
   for (int trial = 0; trial < 3000; ++trial) {
@@ -340,11 +338,8 @@ TEST(Clustering, SmallestFirstIsTheDefinitionBitForBit) {
 // equal to their rounded angle they must stay apart, one ulp above it they must merge. The same
 // with a third hit far round the ring (its pairs surely above), where the pair is one of three.
 TEST(Clustering, SmallestFirstDecidesTheLastPairAtTheThresholdByItsRoundedAngle) {
-  std::uint64_t state = 99;
-  auto next = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
+  test_support::Rng rng{99};
+  auto next = [&] { return rng.uniform(0.0, 1.0); };
   for (int trial = 0; trial < 2000; ++trial) {
     const double from = 360.0 * next(), apart = 0.5 + 80.0 * next();
     std::vector<ObstacleReading> hits = {hitAt(from, 0.3 + 3 * next(), 0), hitAt(from + apart, 0.3 + 3 * next(), 1)};

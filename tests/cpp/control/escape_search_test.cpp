@@ -8,9 +8,9 @@
 #include <cmath>
 #include <cstdint>
 #include <queue>
-#include <random>
 #include <vector>
 
+#include "support/rng.hpp"
 #include "swarmnav/control/sensed_map.hpp"
 
 namespace swarmnav {
@@ -96,26 +96,26 @@ Reference plainAStar(const SensedMap& m, const Vec2& from, const Vec2& goal, dou
 }
 
 TEST(EscapeSearch, ExpandsTheSameCellsInTheSameOrderAsAPlainAStar) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  test_support::Rng rng{7};
+  auto u = [&] { return rng.uniform(0.0, 1.0); };
   int compared = 0, no_way = 0;
   for (int trial = 0; trial < 60; ++trial) {
     // Start near the origin, the goal 20–60 m off; 2–7 walls (straight runs of hits) between
     // them, each at least 3 m inside the start–goal box, so that the box is the two ends' cells.
-    const Vec2 from(0.1 + u(rng), 0.1 + u(rng));
-    const Vec2 goal(20 + 40 * u(rng), 20 + 40 * u(rng));
+    const Vec2 from(0.1 + u(), 0.1 + u());
+    const Vec2 goal(20 + 40 * u(), 20 + 40 * u());
     SensedMap m(0.5);
-    const int walls = 2 + static_cast<int>(6 * u(rng));
+    const int walls = 2 + static_cast<int>(6 * u());
     for (int k = 0; k < walls; ++k) {
-      const Vec2 a(3 + (goal.x() - 6) * u(rng), 3 + (goal.y() - 6) * u(rng));
-      const double turn = 2 * M_PI * u(rng), length = 3 + 15 * u(rng);
+      const Vec2 a(3 + (goal.x() - 6) * u(), 3 + (goal.y() - 6) * u());
+      const double turn = 2 * M_PI * u(), length = 3 + 15 * u();
       const Vec2 d(std::cos(turn), std::sin(turn));
       for (double s = 0; s <= length; s += 0.2) {
         const Vec2 p = a + s * d;
         if (p.x() > 3 && p.y() > 3 && p.x() < goal.x() - 3 && p.y() < goal.y() - 3) m.addHit(p);
       }
     }
-    const double goal_radius = 0.5 + 2 * u(rng), margin = 2 + 4 * u(rng);
+    const double goal_radius = 0.5 + 2 * u(), margin = 2 + 4 * u();
     std::vector<Vec2> path;
     long expanded = 0;
     const bool found = m.plan(from, goal, goal_radius, margin, path, &expanded);

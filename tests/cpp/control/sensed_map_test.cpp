@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <set>
 
+#include "support/rng.hpp"
 #include "swarmnav/control/make_way.hpp"
 #include "swarmnav/control/sensed_map.hpp"
 
@@ -32,11 +33,8 @@ TEST(SensedMap, AHitClosesItsCellAndTheEightAround) {
 // A cell of a power of two is found by a product, which is then the quotient bit for bit; any
 // other cell keeps the division. A hit one ulp below a cell border stays in the cell below it.
 TEST(SensedMap, APowerOfTwoCellIsFoundByAProductEqualToTheQuotient) {
-  std::uint64_t state = 5;
-  auto next = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
+  test_support::Rng rng{5};
+  auto next = [&] { return rng.uniform(0.0, 1.0); };
   for (int e = -5; e <= 4; ++e) {
     const double cell = std::ldexp(1.0, e), inverse = SensedMap::exactInverse(cell);
     ASSERT_EQ(inverse, 1.0 / cell) << cell;
@@ -62,11 +60,8 @@ TEST(SensedMap, APowerOfTwoCellIsFoundByAProductEqualToTheQuotient) {
 // around), 1 two off (Chebyshev distance), 0 beyond; worked out here cell by cell from the wall
 // cells, for hits scattered over many tiles (both signs, tile edges and corners) and in clumps.
 TEST(SensedMap, EveryCellHasTheHighestLevelAnyWallGivesIt) {
-  std::uint64_t state = 17;
-  auto next = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
+  test_support::Rng rng{17};
+  auto next = [&] { return rng.uniform(0.0, 1.0); };
   for (int trial = 0; trial < 60; ++trial) {
     SensedMap m(0.5);
     std::set<std::pair<int, int>> walls;
@@ -97,8 +92,8 @@ TEST(SensedMap, AHitIsNewExactlyWhenItsCellWasNoWallBefore) {
   // 20 km away from the first one (beyond the recent cells' 16-bit offsets).
   SensedMap m(0.5);
   std::set<std::pair<int, int>> walls;
-  std::uint64_t state = 12345;
-  auto next = [&] { return state = state * 6364136223846793005ull + 1442695040888963407ull, state >> 33; };
+  test_support::Rng rng{12345};
+  auto next = [&] { return rng.next() >> 33; };
   for (int k = 0; k < 4000; ++k) {
     const std::uint64_t u = next();
     Vec2 p;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "support/rng.hpp"
 #include "swarmnav/floor_to.hpp"
 
 namespace swarmnav {
@@ -32,11 +33,8 @@ TEST(FloorTo, IntegersAndTheirNeighbours) {
 TEST(FloorTo, CellsOfPositionsAsTheGridsForm) {
   // v · (1 / cell) for cells of 0.5 m (a power of two, the sensed map's default) and 4 m, and a
   // cell that is not a power of two, at positions near cell borders, near zero and far out.
-  std::uint64_t state = 7;
-  auto next = [&] {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    return static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
+  test_support::Rng rng{7};
+  auto next = [&] { return rng.uniform(0.0, 1.0); };
   for (const double cell : {0.5, 4.0, 3.7}) {
     const double inv = 1.0 / cell;
     for (int trial = 0; trial < 20000; ++trial) {
