@@ -17,7 +17,7 @@ import pytest
 
 import swarmnav
 from swarmnav import cli
-from support.long_run import LONG_RUN, LONG_RUN_RECORD_EVERY, LONG_RUN_STEPS, _default_sigint
+from support.long_run import LONG_RUN, LONG_RUN_RECORD_EVERY, LONG_RUN_STEPS
 from support.processes import cpu_seconds, wait_for
 from support.terminal import TerminalRun
 
@@ -59,7 +59,7 @@ def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_pat
     scenario.write_text(LONG_RUN)
     out = tmp_path / "out"
     term = TerminalRun([sys.executable, "-m", "swarmnav", "run", str(scenario), "--out", str(out), "--threads", "2",
-                        "--no-plot"], tmp_path / "stdout", preexec_fn=_default_sigint)
+                        "--no-plot"], tmp_path / "stdout")
     try:
         wait_for(lambda: term.steps_shown(LONG_RUN_STEPS) > 0 or term.proc.poll() is not None, 120,
                  "the progress bar to show steps done")

@@ -25,7 +25,6 @@ EXAMPLES = REPO / "examples"
 sys.path.insert(0, str(EXAMPLES))
 from paper_terms import TargetGroup, group_term, target_term  # noqa: E402
 from target_only import TargetOnly  # noqa: E402
-from support.long_run import _default_sigint  # noqa: E402
 
 
 def scenario(name="open-field", *over):
@@ -293,8 +292,7 @@ def test_sigint_during_a_python_controlled_cli_run_writes_the_partial_run(tmp_pa
     out = tmp_path / "out"
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.Popen([sys.executable, "-m", "swarmnav", "run", str(path), "--out", str(out), "--no-plot",
-                             "--quiet"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_default_sigint)
+                             "--quiet"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(4.0)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)

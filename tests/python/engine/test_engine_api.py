@@ -154,7 +154,7 @@ def test_run_result_matches_the_step_count():
 
 # --- Ctrl-C ----------------------------------------------------------------------------------
 
-from support.long_run import LONG_RUN, LONG_RUN_RECORD_EVERY, LONG_RUN_STEPS, _default_sigint  # noqa: E402
+from support.long_run import LONG_RUN, LONG_RUN_RECORD_EVERY, LONG_RUN_STEPS  # noqa: E402
 
 
 _API_INTERRUPT = textwrap.dedent(
@@ -183,7 +183,7 @@ def test_ctrl_c_in_the_api_raises_keyboard_interrupt_carrying_the_result(tmp_pat
     scenario.write_text(LONG_RUN)
     started = time.monotonic()
     proc = subprocess.run([sys.executable, "-c", _API_INTERRUPT, str(scenario)], capture_output=True, text=True,
-                          timeout=120, preexec_fn=_default_sigint)
+                          timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     got = json.loads(proc.stdout.splitlines()[-1])
     assert got["interrupted"] is True

@@ -3,8 +3,6 @@ robots, some 20 s of work on two threads of this machine (at 100,000 steps it to
 signal sent a second in could find the run already done)."""
 from __future__ import annotations
 
-import signal
-
 LONG_RUN = """\
 name: long-open-run
 description: 100 robots head for a target 100 km away; a million steps if nobody stops them
@@ -18,9 +16,3 @@ groups:
 """
 LONG_RUN_STEPS = 1000000
 LONG_RUN_RECORD_EVERY = 100
-
-
-def _default_sigint():
-    # A shell that starts CI in the background leaves SIGINT ignored, and Python then keeps
-    # it ignored: give the child the default disposition so Python installs its handler.
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
