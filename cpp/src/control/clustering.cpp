@@ -96,10 +96,9 @@ void smallestFirstMerges(std::vector<VirtualObstacle>& ring, double threshold, C
   angle.resize(m);
   for (std::size_t k = 0; k < m; ++k) angle[k] = pairAngle(ring[k].mean, ring[(k + 1) % m].mean);
   while (m > 1) {
-    const std::size_t pairs = m;
     std::size_t best = 0;
     double best_angle = 1e300;
-    for (std::size_t k = 0; k < pairs; ++k)
+    for (std::size_t k = 0; k < m; ++k)
       if (angle[k] < best_angle) best_angle = angle[k], best = k;
     if (!(best_angle < threshold)) return;
     const std::size_t bi = (best + 1) % m;

@@ -87,9 +87,7 @@ void ObstacleWorld::recreateInCellOrder(double cell) {
       for (const Vec2& v : s.points) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
       c = 0.5 * (lo + hi);
     }
-    const std::int64_t cx = static_cast<std::int64_t>(std::floor(c.x() * inv));
-    const std::int64_t cy = static_cast<std::int64_t>(std::floor(c.y() * inv));
-    order.push_back({{cy, cx}, k});
+    order.push_back({{floorTo<std::int64_t>(c.y() * inv), floorTo<std::int64_t>(c.x() * inv)}, k});
   }
   std::sort(order.begin(), order.end());
   auto world = std::make_unique<b2World>(b2Vec2(0.0f, 0.0f));
