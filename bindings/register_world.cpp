@@ -263,6 +263,15 @@ void register_world(py::module_& m) {
            py::arg("vision_radius") = 4.0, py::arg("rays") = 32, py::arg("group") = 0, py::arg("goal_radius") = 2.0,
            py::arg("velocity") = Vec2(0.0, 0.0))
       .def("set_controller", guard([](World& w, std::shared_ptr<const Controller> c) { w.setController(std::move(c)); }), py::arg("controller"))
+      .def("set_safety", guard([](World& w, bool enabled, double margin) { w.setSafety({enabled, margin}); }),
+           py::arg("enabled"), py::arg("margin") = SafetySettings{}.margin,
+           "The safety layer after every decision (controller.safety, controller.safety_margin in robot radii).")
+      .def_property_readonly("safety", guard([](const World& w) {
+        py::dict d;
+        d["enabled"] = w.safety().enabled;
+        d["margin"] = w.safety().margin;
+        return d;
+      }), "The safety layer's settings: {'enabled', 'margin'}.")
       .def("check_start", locked(&World::checkStart), "Raises ValueError naming the first pair that overlaps at the start.")
       .def("step", &stepWithSignals, py::arg("n") = 1,
            "Runs n steps with the GIL released; Ctrl-C stops it within 50 ms (KeyboardInterrupt).")

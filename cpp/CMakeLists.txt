@@ -25,6 +25,7 @@ add_library(swarmnav_control STATIC
   src/control/make_way.cpp
   src/control/ray_obstacles.cpp
   src/control/orca.cpp
+  src/control/safety.cpp
   src/control/social_force.cpp
   src/control/potential_field.cpp
   src/control/bug.cpp

@@ -6,6 +6,7 @@ from typing import Optional
 
 from ._engine import core
 from .scenario import DEFAULT_KIND, Scenario, ScenarioError
+from .scenario.controller import SAFETY_KEYS, safety_settings
 from .scenario.engine_check import add_obstacles, add_robots, scenario_error
 from .scenario.limits import MAX_THREADS
 
@@ -15,6 +16,8 @@ def controller_config(scenario: Scenario) -> tuple[str, dict]:
     checked the kind; the engine checks it again when it builds the controller."""
     params = dict(scenario.controller)
     kind = params.pop("kind", DEFAULT_KIND)
+    for key in SAFETY_KEYS:  # the world's, not the kind's (World.set_safety)
+        params.pop(key, None)
     return kind, params
 
 
@@ -82,4 +85,6 @@ def build_world(scenario: Scenario, *, threads: Optional[int] = None, introspect
             world.set_python_controller(python_controller(scenario, controller))
         else:
             world.set_controller(make_controller(scenario))
+        enabled, margin = safety_settings(scenario.controller, python_object=controller is not None)
+        world.set_safety(enabled, margin)
     return world

@@ -51,11 +51,24 @@ void checkRobotModels(const RobotDef& r, const WorldDef& def, int index) {
   sigma("lookahead", k.lookahead);
 }
 
+double sensingMargin(const RobotDef& r, double dt) {
+  // Three σ of what the robot reads wrongly where it matters, a body length away; a neighbour seen
+  // latency_steps late may have come that many steps of max_speed nearer; a velocity believed or
+  // commanded wrongly drifts for the ten steps or so of a braking manoeuvre.
+  const SensingDef& m = r.sensing;
+  const double near = 2 * r.radius;
+  const double ray = 3 * std::hypot(m.ray_noise, m.ray_noise_relative * near);
+  const double neighbour = 3 * std::sqrt(2.0) * m.neighbour_position_noise + m.latency_steps * dt * r.max_speed;
+  const double velocity = 3 * std::hypot(m.self_velocity_noise, r.actuation.velocity_noise) * 10 * dt;
+  return std::max(ray, neighbour) + velocity;
+}
+
 void World::Impl::startModels() {
   const int N = n();
   identity.resize(N);
   models_on.assign(N, 0);
   belief.resize(N);
+  sensing_margin.assign(N, 0.0);
   neighbour_index.resize(N);
   motion.resize(N);
   int depth = 0;
@@ -77,6 +90,7 @@ void World::Impl::startModels() {
       vel[2 * i] = along.x(), vel[2 * i + 1] = along.y();
     }
     belief[i] = {q(i), p(i)};
+    sensing_margin[i] = sensingMargin(r, def.dt);
   }
   motion_back = motion;
   motion_moves = track_headings;

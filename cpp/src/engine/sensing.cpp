@@ -51,6 +51,7 @@ void World::Impl::senseTruth(int i, Scratch& s, const ObstacleWorld::Around* giv
     c.offset = qj - qi;
     c.relative_velocity = Vec2(o.vx, o.vy) - pi;
     c.distance = std::sqrt(c.offset.squaredNorm());
+    c.radius = o.radius;
     if (los && obstacle_world.blocked(near, qj, c.distance)) continue;
     s.candidate_index[visible++] = o.index;
   }
@@ -146,6 +147,9 @@ Perception World::Impl::perception(int i, const double* P, const double* V) cons
   pc.vision_radius = r.vision_radius;
   pc.rays = r.rays;
   pc.dt = def.dt;
+  pc.max_acceleration = r.actuation.max_acceleration;
+  pc.lag = r.actuation.lag;
+  pc.sensing_margin = sensing_margin[i];
   pc.neighbours = {neighbours[i].data(), neighbours[i].size()};
   pc.obstacles = {readings[i].data(), readings[i].size()};
   return pc;

@@ -108,6 +108,16 @@ void World::setController(std::shared_ptr<const Controller> controller) {
   impl_->controller = std::move(controller);
 }
 
+void World::setSafety(const SafetySettings& settings) {
+  if (impl_->started) throw std::logic_error("setSafety: the world has already started");
+  if (!(std::isfinite(settings.margin) && settings.margin >= 0 && settings.margin <= 4))
+    throw EngineError("world", -1, "safety_margin", "must be 0 to 4 robot radii (got " + num(settings.margin) + ")",
+                      "controller.safety_margin: must be 0 to 4 robot radii (got " + num(settings.margin) + ")");
+  impl_->safety = settings;
+}
+
+const SafetySettings& World::safety() const { return impl_->safety; }
+
 void World::setBatchController(std::shared_ptr<BatchController> controller) { impl_->batch = std::move(controller); }
 
 void World::freeze() {
@@ -237,12 +247,12 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
             }
             const auto t2 = Clock::now();
             if (!batch) {  // a batch controller decides after the loop, for everyone at once
-              for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i));
+              for (std::int64_t i = lo; i < hi; ++i) decideRobot(static_cast<int>(i), s);
             }
             const auto t3 = Clock::now();
             if (!batch) {
               for (std::int64_t i = lo; i < hi; ++i) {
-                if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i));
+                if (finite(decisions[i].force)) integrateRobot(static_cast<int>(i), s);
                 else bad = std::min(bad, static_cast<int>(i));
               }
             }
@@ -274,8 +284,9 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
     decideBatch();
     const auto t1 = Clock::now();
     int bad = INT_MAX;
+    Scratch& s = threadScratch();
     for (int k = 0; k < n(); ++k) {
-      if (finite(decisions[k].force)) integrateRobot(k);
+      if (finite(decisions[k].force)) integrateRobot(k, s);
       else bad = std::min(bad, k);
     }
     first_bad = bad;
@@ -301,8 +312,17 @@ void World::Impl::fusedLoop(bool monitor_first, PhaseTimes& share, double& tail)
   share.commit = total > 0 ? commit_ns / total : 0.0;
 }
 
-void World::Impl::decideRobot(int i) {
-  decisions[i] = controller->decideRobot(perception(i, pos.data(), vel.data()), *memory, i);
+void World::Impl::decideRobot(int i, Scratch& s) {
+  const Perception pc = perception(i, pos.data(), vel.data());
+  decisions[i] = controller->decideRobot(pc, *memory, i);
+  if (safety.enabled) applySafety(i, pc, s);
+}
+
+void World::Impl::applySafety(int i, const Perception& pc, Scratch& s) {
+  // The last stage before the commit: the robot's own record alone (control/safety.hpp). A force
+  // that is not finite is left for the NaN guard to name.
+  Decision& d = decisions[i];
+  if (finite(d.force)) d.force = safeForce(pc, d.force, safety, s.safety);
 }
 
 void World::Impl::decideBatch() {
@@ -311,13 +331,15 @@ void World::Impl::decideBatch() {
   batch_forces.assign(N, Vec2::Zero());
   for (int i = 0; i < N; ++i) batch_perceptions[i] = perception(i, pos.data(), vel.data());
   batch->decideAll(step, step * def.dt, {batch_perceptions.data(), batch_perceptions.size()}, batch_forces.data());
+  Scratch& s = threadScratch();
   for (int i = 0; i < N; ++i) {
     decisions[i] = Decision{};
     decisions[i].force = batch_forces[i];
+    if (safety.enabled) applySafety(i, batch_perceptions[i], s);
   }
 }
 
-void World::Impl::integrateRobot(int i) {
+void World::Impl::integrateRobot(int i, Scratch& s) {
   // Semi-implicit Euler (SPEC section 2): p ← clamp(p + u·dt, v_max); q ← q + p·dt, into the back buffer.
   const double dt = def.dt;
   const RobotDef& r = robots[i];
@@ -330,7 +352,8 @@ void World::Impl::integrateRobot(int i) {
     v = actuate(r.actuation, &draws, p(i), decisions[i].force, dt, r.max_speed);
     if (r.kinematics.kind == Kinematics::Unicycle) {
       const UnicycleCommand c = unicycleCommand(r.kinematics, v, motion[i].heading, r.radius, r.max_speed);
-      const UnicycleStep st = unicycleStep(c, motion[i].heading, dt);
+      UnicycleStep st = unicycleStep(c, motion[i].heading, dt);
+      if (safety.enabled) st.velocity = safeAlongHeading(i, c, st, s);
       v = st.velocity;
       motion_back[i].heading = st.heading;
     }
@@ -344,6 +367,17 @@ void World::Impl::integrateRobot(int i) {
   vel_back[2 * i + 1] = v.y();
   pos_back[2 * i] = pos[2 * i] + v.x() * dt;
   pos_back[2 * i + 1] = pos[2 * i + 1] + v.y() * dt;
+}
+
+Vec2 World::Impl::safeAlongHeading(int i, const UnicycleCommand& c, const UnicycleStep& st, Scratch& s) const {
+  // A unicycle moves along its new heading only, not with the velocity the safety layer chose: its
+  // forward speed is held to what the same lines permit along that heading (the lines from robot
+  // i's own record, rebuilt: its sense buffers are untouched until the commit).
+  safetyLines(perception(i, pos.data(), vel.data()), safety, s.safety.lines);
+  const Vec2 h(std::cos(st.heading), std::sin(st.heading));
+  const SpeedRange r = permittedSpeedsAlong(s.safety.lines, h, robots[i].max_speed);
+  const double v = r.lo > r.hi ? 0.0 : std::clamp(c.v, r.lo, r.hi);  // no speed permitted: stand
+  return v * h;
 }
 
 void World::Impl::commit(PhaseTimes& share) {

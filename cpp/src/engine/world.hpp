@@ -13,6 +13,7 @@
 #include "engine/shapes.hpp"
 #include "swarmnav/control/batch_controller.hpp"
 #include "swarmnav/control/controller.hpp"
+#include "swarmnav/control/safety.hpp"
 #include "swarmnav/vec2.hpp"
 
 namespace swarmnav {
@@ -96,6 +97,10 @@ class World {
   /// Sets a controller that decides for all robots at once, once per step (replaces the per-robot
   /// one; nullptr goes back to it). Its event is always 0, named "batch", and it has no terms.
   void setBatchController(std::shared_ptr<BatchController> controller);
+  /// Turns the safety layer on or off for every robot, whatever decides their forces (default: off;
+  /// the scenario's `controller.safety`). @throws EngineError for a margin out of 0..4 radii.
+  void setSafety(const SafetySettings& settings);
+  const SafetySettings& safety() const;
   /// Checks that robots start apart from each other and from obstacles: the first robot (in the
   /// order added) that overlaps an obstacle or an earlier robot is at fault; of what it overlaps,
   /// the obstacle (the first one) counts before the robot (the earliest one).

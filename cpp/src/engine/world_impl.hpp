@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/actuation.hpp"
 #include "engine/sensor_model.hpp"
 #include "engine/shapes.hpp"
 #include "engine/state_history.hpp"
@@ -18,6 +19,7 @@
 #include "spatial/neighbour_grid.hpp"
 #include "spatial/obstacle_world.hpp"
 #include "spatial/robot_bodies.hpp"
+#include "swarmnav/control/safety.hpp"
 #include "swarmnav/control/target_controller.hpp"
 
 namespace swarmnav {
@@ -58,6 +60,10 @@ constexpr int kMaxLatencySteps = 10000;
 
 }  // namespace
 
+/// What robot r's own sensing and actuation errors may hide, m (the safety layer's allowance:
+/// docs/controller.md, "The safety layer").
+double sensingMargin(const RobotDef& r, double dt);
+
 /// Refuses robot-model values out of range, naming the key (robot_models.cpp).
 void checkRobotModels(const RobotDef& r, const WorldDef& def, int index);  // throws EngineError
 
@@ -81,6 +87,7 @@ struct World::Impl {
     std::vector<ObstacleReading> rays;
     std::vector<double> ray_fraction;
     std::vector<float> robot_fraction;
+    SafetyScratch safety;
   };
 
   /// This thread's scratch, kept across steps (its buffers stay allocated: no allocation per step).
@@ -98,6 +105,8 @@ struct World::Impl {
   std::shared_ptr<const Controller> controller = std::make_shared<TargetController>();
   std::shared_ptr<BatchController> batch;  // when set: one decideAll per step instead of decideRobot
   std::vector<Perception> batch_perceptions;
+  SafetySettings safety;                // the safety layer, after every decision (control/safety.hpp)
+  std::vector<double> sensing_margin;   // per robot: what its sensing errors may hide, m (startModels)
   std::vector<Vec2> batch_forces;
   ThreadPool pool;
 
@@ -176,9 +185,13 @@ struct World::Impl {
   void castRays(int i, Scratch& s, const ObstacleWorld::Around& near);
   void applySensorModel(int i, Scratch& s);  // the sensor-model seam
   void startModels();
-  void decideRobot(int i);
+  void decideRobot(int i, Scratch& s);
+  /// The safety layer over robot i's decision (its force replaced when its command is unsafe).
+  void applySafety(int i, const Perception& pc, Scratch& s);
   void decideBatch();  // the batch controller's call, then its forces as the decisions
-  void integrateRobot(int i);
+  void integrateRobot(int i, Scratch& s);
+  /// A unicycle's velocity after its step, its forward speed held within what the safety lines permit.
+  Vec2 safeAlongHeading(int i, const UnicycleCommand& c, const UnicycleStep& st, Scratch& s) const;
   /// With `near`, robot i's pieces within its vision radius are gathered into *near (what its
   /// sensing of the same state needs) and the obstacle clearance is read from them.
   void monitorRobot(int i, Scratch& s, ObstacleWorld::Around* near = nullptr);

@@ -11,9 +11,17 @@ from .errors import ScenarioError, show, type_word
 #: one of the engine's registry.
 PYTHON_KIND = "python"
 #: The keys of ``controller:`` with ``kind: python``.
-PYTHON_CONTROLLER_KEYS = ("kind", "class", "options")
+PYTHON_CONTROLLER_KEYS = ("kind", "class", "options", "safety", "safety_margin")
 #: The kind when ``controller.kind`` is not given (the registry's first).
 DEFAULT_KIND = "paper"
+#: Keys of ``controller:`` for every kind, Python controllers included: the safety layer
+#: (docs/controller.md, "The safety layer"), on by default for the paper kind alone.
+SAFETY_KEYS = ("safety", "safety_margin")
+#: The kinds whose safety layer is on unless ``controller.safety: false``.
+SAFE_BY_DEFAULT = ("paper",)
+#: ``controller.safety_margin``: robot radii kept free beyond contact (the engine's default).
+DEFAULT_SAFETY_MARGIN = 0.1
+MAX_SAFETY_MARGIN = 4.0
 
 
 def engine_kinds() -> Optional[tuple[str, ...]]:
@@ -61,6 +69,11 @@ def checked_controller(controller: dict, src: str) -> dict:
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         reason = f"must be one of {', '.join(kinds)}; got {show(kind)}{hint}"
         raise ScenarioError(src, ("controller", "kind"), reason)
+    for key in SAFETY_KEYS:
+        if key in controller:
+            problem = _safety_value_problem(key, controller[key])
+            if problem:
+                raise ScenarioError(src, ("controller", key), problem)
     if kind == PYTHON_KIND:
         return _checked_python_controller(controller, src)
     params = controller_parameters(kind)
@@ -72,6 +85,9 @@ def checked_controller(controller: dict, src: str) -> dict:
         if key == "kind":
             out[key] = value
             continue
+        if key in SAFETY_KEYS:
+            out[key] = float(value) if key == "safety_margin" else value
+            continue
         if key not in params:
             close = difflib.get_close_matches(key, list(params), n=3, cutoff=0.6)
             hint = f"did you mean {' or '.join(map(repr, close))}?" if close else f"known: {', '.join(sorted(params))}"
@@ -82,6 +98,24 @@ def checked_controller(controller: dict, src: str) -> dict:
         # Floats stay floats even when written as ints, for to_dict() and the engine.
         out[key] = float(value) if params[key]["kind"] == "float" else value
     return out
+
+
+def _safety_value_problem(key: str, value: Any) -> str | None:
+    if key == "safety":
+        return None if isinstance(value, bool) else f"expected true or false, got {type_word(value)}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"expected a number of robot radii, got {type_word(value)}"
+    if not (math.isfinite(value) and 0 <= value <= MAX_SAFETY_MARGIN):
+        return f"must be 0 to {MAX_SAFETY_MARGIN:g} robot radii (got {show(value)})"
+    return None
+
+
+def safety_settings(controller: dict, python_object: bool = False) -> tuple[bool, float]:
+    """(enabled, margin in robot radii) of the safety layer for a checked ``controller:`` section;
+    ``python_object``: a Python controller object given to the run stands in for the section's kind."""
+    kind = PYTHON_KIND if python_object else controller.get("kind", DEFAULT_KIND)
+    enabled = controller.get("safety", kind in SAFE_BY_DEFAULT)
+    return bool(enabled), float(controller.get("safety_margin", DEFAULT_SAFETY_MARGIN))
 
 
 def _checked_python_controller(controller: dict, src: str) -> dict:

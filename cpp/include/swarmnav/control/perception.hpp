@@ -10,6 +10,7 @@ struct NeighbourReading {
   Vec2 offset{0.0, 0.0};             ///< q_j − q_i, m
   Vec2 relative_velocity{0.0, 0.0};  ///< p_j − p_i, m/s
   double distance = 0.0;   ///< ‖q_j − q_i‖, m
+  double radius = 0.0;     ///< its body radius, m (0: not known; the safety layer then takes its own)
 };
 
 /// One range ray that hit an obstacle.
@@ -30,6 +31,10 @@ struct Perception {
   double vision_radius = 4.0;  ///< range of the rays and of neighbour sensing, m
   int rays = 32;               ///< rays in the ring
   double dt = 0.03;            ///< step length, s (robots know their own clock)
+  // Its own body's limits and sensors, as a datasheet gives them (the safety layer brakes with them).
+  double max_acceleration = 0.0;  ///< ‖Δv‖/dt limit, m/s²; 0 = none (stops at once)
+  double lag = 0.0;               ///< first-order actuation lag, s; 0 = none
+  double sensing_margin = 0.0;    ///< distance its own sensing errors may hide, m (from its noise levels)
   Span<NeighbourReading> neighbours;  ///< sorted canonically, independent of robot order
   Span<ObstacleReading> obstacles;    ///< in ray order
 };
