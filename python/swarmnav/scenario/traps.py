@@ -5,9 +5,9 @@ Families (each drawn with random size, depth, wall thickness, orientation and ro
 ``room`` (robots start in a room whose door faces away from the target), ``comb`` (a wall with
 pockets), ``spiral`` (a U whose inner arm curls back). Harder families, whole layouts drawn in
 ``swarmnav.scenario.trap_layouts``: ``long_wall``, ``maze``, ``bay``, ``counterflow``, ``crowd``,
-``slits``; each is redrawn until a grid search finds a path for every robot (a layout is always
-solvable). They exist to test the controller on traps it was never tuned on:
-``swarmnav.traps.scenario(family, seed)`` returns a validated Scenario.
+``slits``, ``dead_end``, ``evacuation``, ``office``, ``rows``; each is redrawn until its starts are
+clear of its walls and a grid search finds a path for every robot (a layout is always solvable). They exist to test the controller on
+traps it was never tuned on: ``swarmnav.traps.scenario(family, seed)`` returns a validated Scenario.
 
 >>> from swarmnav import traps
 >>> s = traps.scenario("u", seed=3)
@@ -22,6 +22,7 @@ from typing import Callable
 import numpy as np
 
 from . import reachability, trap_layouts
+from .errors import ScenarioError
 from .loading import parse_scenario
 from .schema import Scenario
 
@@ -131,7 +132,11 @@ def _harder(family: str, seed: int) -> dict:
         doc = _turned({"obstacles": layout["obstacles"], "groups": layout["groups"]}, rng.uniform(-math.pi, math.pi))
         doc = {"name": f"trap-{family}-{seed}", "description": f"random {family} layout (seed {seed})",
                "world": {"dt": 0.03, "duration": layout["duration"], "seed": seed}, **doc}
-        if reachability.solvable(parse_scenario(doc, source=f"<trap {family} {seed}>"), PATH_CLEARANCE, cell=0.2):
+        try:
+            drawn = parse_scenario(doc, source=f"<trap {family} {seed}>")
+        except ScenarioError:  # a start drawn onto a wall of this layout (a bay turned back over the robots)
+            continue
+        if reachability.solvable(drawn, PATH_CLEARANCE, cell=0.2):
             return doc
     raise RuntimeError(f"trap family {family!r} seed {seed}: no solvable layout in 50 draws")
 
@@ -142,7 +147,19 @@ def document(family: str, seed: int) -> dict:
         raise ValueError(f"unknown trap family {family!r}; known: {', '.join(FAMILIES)}")
     if family in HARDER:
         return _harder(family, seed)
-    rng = np.random.default_rng([seed, FAMILIES.index(family)])
+    for attempt in range(50):  # redraw (rarely) until no start lies on a wall; the first draw is kept as it was
+        key = [seed, FAMILIES.index(family)] + ([attempt] if attempt else [])
+        doc = _classic(family, seed, np.random.default_rng(key))
+        try:
+            parse_scenario(doc, source=f"<trap {family} {seed}>")
+        except ScenarioError:
+            continue
+        return doc
+    raise RuntimeError(f"trap family {family!r} seed {seed}: no layout with clear starts in 50 draws")
+
+
+def _classic(family: str, seed: int, rng) -> dict:
+    """One draw of a classic family's layout, turned at random, with its group."""
     walls, target_x, target_y = _BUILDERS[family](rng)
     heading = rng.uniform(-math.pi, math.pi)  # the whole layout is turned at random
     count = int(rng.integers(6, 17))
