@@ -3,6 +3,7 @@
 // equations and why each step keeps the guarantee.
 #include "swarmnav/control/safety.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -30,6 +31,10 @@ Vec2 actuated(const Perception& p, const Vec2& command) {
 
 }  // namespace
 
+double brakingDistance(double c, double dt, double a, double lag) {
+  return c * (dt + lag) + (c > 0 && a > 0 ? c * c / (2 * a) : 0.0);
+}
+
 double brakingApproachSpeed(double gap, double dt, double a, double lag) {
   const double b = dt + lag;  // metres covered per m/s of approach before braking starts
   if (gap <= 0 || a <= 0) return gap / b;  // back off at that rate; or stop at once
@@ -37,40 +42,83 @@ double brakingApproachSpeed(double gap, double dt, double a, double lag) {
   return 2 * gap / (b + std::sqrt(b * b + 2 * gap / a));
 }
 
-void safetyLines(const Perception& p, const SafetySettings& s, std::vector<OrcaLine>& lines) {
+std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vector<OrcaLine>& lines) {
   lines.clear();
   const double margin = s.margin * p.radius + p.sensing_margin;
   const double a = p.max_acceleration;
-  // A gap at least this wide permits max_speed: such a line can never bind.
-  const double free_gap = p.max_speed * (p.dt + p.lag) + (a > 0 ? p.max_speed * p.max_speed / (2 * a) : 0.0);
-  auto add = [&](const Vec2& offset, double distance, double share_of_gap) {
-    if (!(distance > 0)) return;  // on the very same point: no direction to brake along
-    if (share_of_gap >= free_gap) return;
-    const double c = brakingApproachSpeed(share_of_gap, p.dt, a, p.lag);
-    lines.push_back(orcaStepLine(offset / distance, c));
+  // A ray hit at least this far beyond the margin permits max_speed: its line can never bind.
+  const double free_gap = p.max_speed * (1.5 * p.dt + p.lag) + (a > 0 ? p.max_speed * p.max_speed / (2 * a) : 0.0);
+  // Between two rays the surface is not seen: a corner pointing at the robot can stand up to about a
+  // ray spacing's arc (d·2π/rays) nearer than the hits beside it, so each hit counts that much nearer.
+  const double unseen = 2 * M_PI / std::max(p.rays, 3);
+  // Braking straight, as the robot stops when several things are near at once, slows its approach
+  // to each of them at a·c/|v| only: its braking distance towards each is c·|v|/(2a), not c²/(2a).
+  const double speed = p.velocity.norm();
+  auto approach = [&](double gap) {
+    const double c = brakingApproachSpeed(gap, p.dt, a, p.lag);
+    if (a <= 0 || gap <= 0) return c;
+    return std::min(c, gap / (1.5 * p.dt + p.lag + speed / (2 * a)));
   };
+  for (const auto& hit : p.obstacles) {
+    const double gap = hit.distance * (1 - unseen) - p.radius - margin;
+    if (gap >= free_gap || !(hit.distance > 0)) continue;  // cannot bind; or no direction to brake along
+    lines.push_back(orcaStepLine(hit.offset / hit.distance, approach(gap)));
+  }
+  const std::size_t obstacle_lines = lines.size();
   for (const auto& nb : p.neighbours) {
     const double rj = nb.radius > 0 ? nb.radius : p.radius;  // a record without sizes: the robot's own
-    add(nb.offset, nb.distance, 0.5 * (nb.distance - p.radius - rj - margin));
+    const double gap = nb.distance - p.radius - rj - margin;
+    if (!(nb.distance > 0)) continue;  // on the very same point: no direction to brake along
+    const Vec2 towards = nb.offset / nb.distance;
+    const double own = p.velocity.dot(towards);
+    const double theirs = -(p.velocity + nb.relative_velocity).dot(towards);  // its approach towards this robot
+    // Half of the gap is this robot's: the neighbour, running the same rule, keeps to the other half.
+    // The half moves by half of what the two close in a step: a neighbour coming faster than this
+    // robot takes that much more of this robot's half by the next step, so it counts now.
+    const double share = 0.5 * (gap - std::max(0.0, theirs - own) * p.dt);
+    const double c = approach(share);
+    if (c >= p.max_speed) continue;  // permits every velocity within max_speed
+    lines.push_back(orcaStepLine(towards, c));
   }
-  for (const auto& hit : p.obstacles) add(hit.offset, hit.distance, hit.distance - p.radius - margin);
+  return obstacle_lines;
+}
+
+double sightSpeed(const Perception& p, const SafetySettings& s) {
+  // A robot first seen at the vision radius, of this robot's size, may be coming at the same speed:
+  // the closing speed then, twice this, must be one that the two, both braking, can stop from.
+  const double margin = s.margin * p.radius + p.sensing_margin;
+  const double gap = p.vision_radius - 2 * p.radius - margin;
+  const double closing = brakingApproachSpeed(gap, p.dt, 2 * p.max_acceleration, p.lag);
+  // An obstacle face min_width wide falls between two rays until it is nearer than min_width over
+  // the ray spacing: the robot must be able to stop short of it from there.
+  const double spacing = 2 * M_PI / std::max(p.rays, 3);
+  const double seen = std::min(p.vision_radius, s.min_width / spacing);
+  const double approach = brakingApproachSpeed(seen * (1 - spacing) - p.radius - margin, p.dt, p.max_acceleration, p.lag);
+  return std::min({p.max_speed, std::max(0.0, 0.5 * closing), std::max(0.0, approach)});
 }
 
 SafetyOutcome safeVelocity(const Perception& p, const Vec2& command, const SafetySettings& s, SafetyScratch& k) {
-  safetyLines(p, s, k.lines);
+  const std::size_t hard = safetyLines(p, s, k.lines);
+  const double speed = sightSpeed(p, s);
   SafetyOutcome out;
   out.velocity = command;
-  if (k.lines.empty() || permitted(k.lines, actuated(p, command))) return out;
+  const Vec2 next = actuated(p, command);
+  // The sight cap is checked only where it is below max_speed: the actuator clamps to max_speed
+  // itself, and a command a rounding error above it must stay the controller's, bit for bit.
+  const bool too_fast = speed < p.max_speed && next.squaredNorm() > speed * speed;
+  if (!too_fast && (k.lines.empty() || permitted(k.lines, next))) return out;
   out.changed = true;
   const double reach = p.max_acceleration > 0 ? p.max_acceleration * p.dt : 0.0;
+  // When the lines leave no velocity, the one that violates the robots' lines least, the obstacles'
+  // kept (the neighbours brake too; a wall does not) unless they alone leave none: then all least.
   if (reach <= 0) {  // every velocity within max_speed is reachable: the speed circle is the LP's circle
     Vec2 v = command;
-    const std::size_t failed = orcaLinearProgram2(k.lines, p.max_speed, command, false, v);
+    const std::size_t failed = orcaLinearProgram2(k.lines, speed, command, false, v);
     if (failed < k.lines.size()) {
-      orcaLinearProgram3(k.lines, 0, failed, p.max_speed, v, k.fallback);
+      orcaLinearProgram3(k.lines, failed < hard ? 0 : hard, failed, speed, v, k.fallback);
       out.infeasible = true;
     }
-    out.velocity = clampNorm(v, p.max_speed);
+    out.velocity = clampNorm(v, speed);
     return out;
   }
   // An acceleration limit: solve for the change w = v − p within the reachable disc |w| ≤ a·dt.
@@ -79,12 +127,12 @@ SafetyOutcome safeVelocity(const Perception& p, const Vec2& command, const Safet
   Vec2 w = command - p.velocity;
   const std::size_t failed = orcaLinearProgram2(k.shifted, reach, command - p.velocity, false, w);
   if (failed < k.shifted.size()) {
-    orcaLinearProgram3(k.shifted, 0, failed, reach, w, k.fallback);
+    orcaLinearProgram3(k.shifted, failed < hard ? 0 : hard, failed, reach, w, k.fallback);
     out.infeasible = true;
   }
   // The projection onto the speed disc is the nearest point there: it stays within reach of p
-  // (which is inside), and, scaling towards 0, on the permitted side of every line that 0 is on.
-  out.velocity = clampNorm(p.velocity + w, p.max_speed);
+  // when p is inside, and, scaling towards 0, on the permitted side of every line that 0 is on.
+  out.velocity = clampNorm(p.velocity + w, speed);
   return out;
 }
 

@@ -18,6 +18,7 @@ namespace swarmnav {
 struct SafetySettings {
   bool enabled = false;
   double margin = 0.1;  ///< kept free beyond contact, in robot radii (plus the record's noise allowance)
+  double min_width = 0.2;  ///< the narrowest obstacle face the robot must see in time to stop, m
 };
 
 /// The fastest approach speed towards something `gap` metres away (beyond the margin) from which the
@@ -25,6 +26,11 @@ struct SafetySettings {
 /// lag's exponential tail c·lag, then braking at a; no braking term when a = 0, a robot that stops at
 /// once). Negative for a negative gap (the robot must back off at that speed). m/s.
 double brakingApproachSpeed(double gap, double dt, double max_acceleration, double lag);
+
+/// How far towards something a robot approaching it at c m/s still comes if it brakes from the next
+/// step on: c·(dt + lag) + c²/(2a) (no braking term for c ≤ 0 or a = 0); brakingApproachSpeed's
+/// inverse for c ≥ 0. m.
+double brakingDistance(double c, double dt, double max_acceleration, double lag);
 
 /// What the safety layer did to one command.
 struct SafetyOutcome {
@@ -43,11 +49,19 @@ struct SafetyScratch {
 /// The braking half-planes of robot `p`: one per neighbour (half the gap is this robot's: its
 /// neighbour, running the same rule, owns the other half) and one per ray hit (all of the gap), each
 /// permitting an approach speed along the line of sight of at most brakingApproachSpeed. Only lines
-/// that a velocity of at most max_speed could violate are kept. `lines` is overwritten.
-void safetyLines(const Perception& p, const SafetySettings& s, std::vector<OrcaLine>& lines);
+/// that a velocity of at most max_speed could violate are kept. `lines` is overwritten, the ray
+/// hits' lines first. @return how many lines come from ray hits.
+std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vector<OrcaLine>& lines);
+
+/// The speed from which the robot stops short of what it sees first: within half the gap to a robot
+/// of its own size at the vision radius (which may be coming as fast), and short of an obstacle face
+/// min_width wide where the ray ring first resolves it (min_width over the ray spacing, at most the
+/// vision radius): nothing it cannot see yet can be too close to stop for. max_speed when that is
+/// slower (always, without an acceleration limit or lag). m/s.
+double sightSpeed(const Perception& p, const SafetySettings& s);
 
 /// The permitted velocity nearest to `command` (the controller's commanded velocity, |command| ≤ max
-/// speed): within max_speed, within max_acceleration·dt of the current velocity, and on the permitted
+/// speed): within sightSpeed, within max_acceleration·dt of the current velocity, and on the permitted
 /// side of every safety line; when no such velocity exists, the reachable one that violates the lines
 /// least. `command` itself (bit for bit) when what the actuator makes of it is permitted. The lines
 /// are left in scratch.lines.
