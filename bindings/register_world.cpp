@@ -270,8 +270,9 @@ void register_world(py::module_& m) {
         py::dict d;
         d["enabled"] = w.safety().enabled;
         d["margin"] = w.safety().margin;
+        d["min_width"] = w.safety().min_width;
         return d;
-      }), "The safety layer's settings: {'enabled', 'margin'}.")
+      }), "The safety layer's settings: {'enabled', 'margin' (robot radii), 'min_width' (m)}.")
       .def("check_start", locked(&World::checkStart), "Raises ValueError naming the first pair that overlaps at the start.")
       .def("step", &stepWithSignals, py::arg("n") = 1,
            "Runs n steps with the GIL released; Ctrl-C stops it within 50 ms (KeyboardInterrupt).")

@@ -25,6 +25,7 @@
 #include "swarmnav/control/target_controller.hpp"
 #include "engine/world.hpp"
 #include "swarmnav/control/registry.hpp"
+#include "swarmnav/control/safety.hpp"
 
 namespace {
 
@@ -54,6 +55,7 @@ struct Options {
   bool hash = false;
   bool introspection = false;
   std::string controller = "paper";  // --controller KIND: paper, target, or a comparison method kind
+  bool safety = false;       // --safety on|off: the safety layer after the controller (off: the rows before it)
   bool converge = false;     // --converge: the target at the crowd's centre instead of far ahead
   SensingDef sensing;        // --model KEY=VALUE: the robot models (all off by default)
   ActuationDef actuation;
@@ -66,7 +68,7 @@ const char* kUsage =
     "                   [--obstacle-density D] [--seed K] [--warmup W] [--ahead A]\n"
     "                   [--record K] [--float32] [--no-bodies] [--hash] [--json] [--introspection]\n"
     "                   [--controller paper|target|orca|social_force|bug2|potential_field]\n"
-    "                   [--model KEY=VALUE ...]\n"
+    "                   [--safety on|off] [--model KEY=VALUE ...]\n"
     "  --robots N            robots on a jittered square grid (default 10000, >= 1)\n"
     "  --steps S             timed steps (default 100, >= 1)\n"
     "  --threads T           worker threads, 0 = all cores (default 1)\n"
@@ -85,6 +87,7 @@ const char* kUsage =
     "  --controller C        paper (default: PaperController, default parameters), target\n"
     "                        (TargetController: ignores everyone, for collision-heavy checks), or a\n"
     "                        comparison method with its defaults: orca, social_force, bug2, potential_field\n"
+    "  --safety on|off       the safety layer after the controller (default off), margin 0.1 radii\n"
     "  --model KEY=VALUE     a robot model for every robot (repeatable; all off by default): the\n"
     "                        sensing keys ray_noise, ray_noise_relative, ray_dropout, ray_spurious,\n"
     "                        neighbour_position_noise, neighbour_velocity_noise, neighbour_miss,\n"
@@ -183,6 +186,11 @@ Options parse(int argc, char** argv) {
       if (c != "target" && !isControllerKind(c))
         usageError("--controller: expected paper, target, orca, social_force, bug2 or potential_field, got '" + c + "'");
       o.controller = c;
+    }
+    else if (flag == "--safety") {
+      const std::string v = value();
+      if (v != "on" && v != "off") usageError("--safety: expected on or off, got '" + v + "'");
+      o.safety = v == "on";
     }
     else if (flag == "--model") setModel(o, value());
     else if (flag == "--json") o.json = true;
@@ -318,6 +326,9 @@ int main(int argc, char** argv) {
     if (o.controller == "target") world.setController(std::make_shared<TargetController>());
     else if (o.controller == "paper") world.setController(std::make_shared<PaperController>());
     else world.setController(makeController(o.controller));
+    SafetySettings safety;
+    safety.enabled = o.safety;
+    world.setSafety(safety);
 
     const std::uint64_t recording_estimate = world.recordingBytes(o.warmup + o.steps);
     using Clock = std::chrono::steady_clock;
@@ -395,14 +406,14 @@ int main(int argc, char** argv) {
     const Outcome& out = world.outcome();
     if (o.json) {
       std::printf(
-          "{\"controller\": \"%s\", \"robots\": %ld, \"steps\": %ld, \"warmup\": %ld, \"threads\": %d, \"rays\": %d, \"spacing\": %g, "
+          "{\"controller\": \"%s\", \"safety\": %s, \"robots\": %ld, \"steps\": %ld, \"warmup\": %ld, \"threads\": %d, \"rays\": %d, \"spacing\": %g, "
           "\"obstacle_density\": %g, \"obstacles\": %d, \"seed\": %llu, \"robot_bodies\": %s, \"record\": %d, "
           "\"wall_seconds\": %.6f, \"warmup_seconds\": %.6f, \"robot_steps_per_second\": %.6g, \"ms_per_step\": %.6g, "
           "\"ns_per_robot_step\": %.6g, \"cpu_seconds\": %.6f, \"robot_steps_per_cpu_second\": %.6g, "
           "\"phase_shares\": {\"sense\": %.4f, \"decide\": %.4f, \"commit\": %.4f, \"monitor\": %.4f}, "
           "\"neighbours_per_robot\": %.4f, \"ray_hits_per_robot\": %.4f, \"collisions\": {\"robot_robot\": %d, "
           "\"robot_obstacle\": %d}, \"recording_bytes_estimate\": %llu, \"recorded_bytes\": %llu",
-          o.controller.c_str(), o.robots, o.steps, o.warmup, world.threadCount(), o.rays, o.spacing, o.density, world.obstacleCount(),
+          o.controller.c_str(), o.safety ? "true" : "false", o.robots, o.steps, o.warmup, world.threadCount(), o.rays, o.spacing, o.density, world.obstacleCount(),
           static_cast<unsigned long long>(o.seed), o.bodies ? "true" : "false", o.record, wall, setup, rate, ms,
           1e9 / rate, cpu, static_cast<double>(o.robots) * o.steps / cpu, sense / phases, decide / phases, commit / phases, monitor / phases, neighbours / samples,
           hits / samples, out.robot_robot_collisions, out.robot_obstacle_collisions,
@@ -416,8 +427,8 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(state_hash), static_cast<unsigned long long>(traj_hash));
       std::printf("}\n");
     } else {
-      std::printf("swarm_bench: controller %s, %ld robots, %d obstacles, %d rays, %d thread(s), robot bodies %s\n",
-                  o.controller.c_str(), o.robots, world.obstacleCount(), o.rays, world.threadCount(), o.bodies ? "on" : "off");
+      std::printf("swarm_bench: controller %s (safety %s), %ld robots, %d obstacles, %d rays, %d thread(s), robot bodies %s\n",
+                  o.controller.c_str(), o.safety ? "on" : "off", o.robots, world.obstacleCount(), o.rays, world.threadCount(), o.bodies ? "on" : "off");
       for (const auto& m : o.models) std::printf("  model                 %s\n", m.c_str());
       std::printf("  %ld timed steps after %ld warm-up steps (%.3f s): %.3f s\n", o.steps, o.warmup, setup, wall);
       std::printf("  robot-steps/s         %.4g  (%.1f ns per robot-step)\n", rate, 1e9 / rate);
