@@ -11,6 +11,13 @@ namespace swarmnav {
 namespace {
 
 constexpr double kParallel = 1e-12;  // |cross| below this: a line parallel to the heading
+// A corner between two rays stands at most this share of the hit distance nearer: a ring sparser
+// than 2π/0.5 ≈ 13 rays cannot see sharp corners at all, and is trusted for these (else every hit of
+// a ring of 6 rays or fewer would count as nearer than the robot itself).
+constexpr double kMaxUnseen = 0.5;
+// The sight speed leaves at least this many radii of braking room (a ring too sparse to resolve
+// min_width before the robot is upon it would otherwise freeze the robot).
+constexpr double kMinSightRoom = 0.5;
 
 /// True when v is on the permitted side of every line.
 bool permitted(const std::vector<OrcaLine>& lines, const Vec2& v) {
@@ -28,6 +35,9 @@ Vec2 actuated(const Perception& p, const Vec2& command) {
   if (p.max_acceleration > 0) change = clampNorm(change, p.max_acceleration * p.dt);
   return clampNorm(p.velocity + change, p.max_speed);
 }
+
+/// The share of a hit's distance that a corner between two rays can stand nearer (one ray spacing).
+double unseenShare(int rays) { return std::min(2 * M_PI / std::max(rays, 3), kMaxUnseen); }
 
 }  // namespace
 
@@ -50,7 +60,7 @@ std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vecto
   const double free_gap = p.max_speed * (1.5 * p.dt + p.lag) + (a > 0 ? p.max_speed * p.max_speed / (2 * a) : 0.0);
   // Between two rays the surface is not seen: a corner pointing at the robot can stand up to about a
   // ray spacing's arc (d·2π/rays) nearer than the hits beside it, so each hit counts that much nearer.
-  const double unseen = 2 * M_PI / std::max(p.rays, 3);
+  const double unseen = unseenShare(p.rays);
   // Braking straight, as the robot stops when several things are near at once, slows its approach
   // to each of them at a·c/|v| only: its braking distance towards each is c·|v|/(2a), not c²/(2a).
   const double speed = p.velocity.norm();
@@ -91,9 +101,9 @@ double sightSpeed(const Perception& p, const SafetySettings& s) {
   const double closing = brakingApproachSpeed(gap, p.dt, 2 * p.max_acceleration, p.lag);
   // An obstacle face min_width wide falls between two rays until it is nearer than min_width over
   // the ray spacing: the robot must be able to stop short of it from there.
-  const double spacing = 2 * M_PI / std::max(p.rays, 3);
-  const double seen = std::min(p.vision_radius, s.min_width / spacing);
-  const double approach = brakingApproachSpeed(seen * (1 - spacing) - p.radius - margin, p.dt, p.max_acceleration, p.lag);
+  const double seen = std::min(p.vision_radius, s.min_width / (2 * M_PI / std::max(p.rays, 3)));
+  const double room = std::max(seen * (1 - unseenShare(p.rays)) - p.radius - margin, kMinSightRoom * p.radius);
+  const double approach = brakingApproachSpeed(room, p.dt, p.max_acceleration, p.lag);
   return std::min({p.max_speed, std::max(0.0, 0.5 * closing), std::max(0.0, approach)});
 }
 
@@ -132,7 +142,9 @@ SafetyOutcome safeVelocity(const Perception& p, const Vec2& command, const Safet
   }
   // The projection onto the speed disc is the nearest point there: it stays within reach of p
   // when p is inside, and, scaling towards 0, on the permitted side of every line that 0 is on.
-  out.velocity = clampNorm(p.velocity + w, speed);
+  // A robot already faster than the sight speed brakes towards that point as hard as it can.
+  const Vec2 v = clampNorm(p.velocity + w, speed);
+  out.velocity = p.velocity + clampNorm(v - p.velocity, reach);
   return out;
 }
 

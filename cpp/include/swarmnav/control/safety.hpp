@@ -56,14 +56,17 @@ std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vecto
 /// The speed from which the robot stops short of what it sees first: within half the gap to a robot
 /// of its own size at the vision radius (which may be coming as fast), and short of an obstacle face
 /// min_width wide where the ray ring first resolves it (min_width over the ray spacing, at most the
-/// vision radius): nothing it cannot see yet can be too close to stop for. max_speed when that is
-/// slower (always, without an acceleration limit or lag). m/s.
+/// vision radius, counted a ray spacing nearer for a corner between rays), leaving at least half a
+/// radius of braking room (a ring too sparse to resolve min_width in time is trusted for what it
+/// resolves): nothing it cannot see yet can be too close to stop for. max_speed when that is slower
+/// (without an acceleration limit or lag, unless one step's travel outruns what the ring resolves:
+/// few rays, long steps). m/s.
 double sightSpeed(const Perception& p, const SafetySettings& s);
 
 /// The permitted velocity nearest to `command` (the controller's commanded velocity, |command| ≤ max
 /// speed): within sightSpeed, within max_acceleration·dt of the current velocity, and on the permitted
 /// side of every safety line; when no such velocity exists, the reachable one that violates the lines
-/// least. `command` itself (bit for bit) when what the actuator makes of it is permitted. The lines
+/// least; a robot already faster than sightSpeed brakes towards it by max_acceleration·dt. `command` itself (bit for bit) when what the actuator makes of it is permitted. The lines
 /// are left in scratch.lines.
 SafetyOutcome safeVelocity(const Perception& p, const Vec2& command, const SafetySettings& s, SafetyScratch& scratch);
 
