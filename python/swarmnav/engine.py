@@ -11,6 +11,7 @@ from typing import Optional
 import numpy as np
 
 from . import arguments
+from .door_flow import door_flow
 from .python_controller import ControllerError
 from .result import Result
 from .scenario import Scenario
@@ -173,4 +174,6 @@ def compose_metrics(scenario: Scenario, world, wall_time: float, interrupted: bo
         "threads": world.threads,
         "controller": controller_config(scenario)[0],
         "groups": groups,
+        **({"doors": door_flow(world.frame_times(), world.frame_positions(),
+                               [(d.name, d.line) for d in scenario.doors])} if scenario.doors else {}),
     }

@@ -171,6 +171,36 @@ class Wall(_Model):
 
 
 OBSTACLE_KINDS = ("circle", "box", "polygon", "wall")
+#: The narrowest door a flow is measured through, m (a door line is its clear opening).
+MIN_DOOR_WIDTH = 0.01
+
+
+def _two_points(value):
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise fail(f"expected the door's two ends [[x0, y0], [x1, y1]], got {type_word(value)}"
+                   + (f" of {len(value)}" if isinstance(value, (list, tuple)) else ""))
+    return value
+
+
+class Door(_Model):
+    """A line across a door (its clear opening, jamb to jamb): metrics.json counts the robots
+    that cross it and their flow (docs/outputs.md, "Door flow")."""
+
+    name: Name
+    line: Annotated[tuple[Point, Point], BeforeValidator(_two_points)]
+
+    @field_validator("line")
+    @classmethod
+    def _has_width(cls, line):
+        (x0, y0), (x1, y1) = line
+        if not np.hypot(x1 - x0, y1 - y0) >= MIN_DOOR_WIDTH:
+            raise fail(f"the door's two ends must be at least {MIN_DOOR_WIDTH:g} m apart (got {line[0]} and {line[1]})")
+        return line
+
+    @property
+    def width(self) -> float:
+        (x0, y0), (x1, y1) = self.line
+        return float(np.hypot(x1 - x0, y1 - y0))
 
 
 class Obstacle(_OneOf):
@@ -217,6 +247,7 @@ class Scenario(_Model):
     robot: RobotDefaults = RobotDefaults()
     groups: list[Group]
     obstacles: list[Obstacle] = []
+    doors: list[Door] = []
     controller: dict[Text, ControllerValue] = Field(default_factory=dict)
     sensing: Sensing = Sensing()
     actuation: Actuation = Actuation()
@@ -241,6 +272,16 @@ class Scenario(_Model):
         if not groups:
             raise fail("needs at least one group of robots")
         return groups
+
+    @field_validator("doors")
+    @classmethod
+    def _door_names_differ(cls, doors):
+        seen: set[str] = set()
+        for door in doors:
+            if door.name in seen:
+                raise fail(f"two doors are named {door.name!r}: each door's name must be its own")
+            seen.add(door.name)
+        return doors
 
     @property
     def source(self) -> str:

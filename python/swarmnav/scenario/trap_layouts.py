@@ -47,8 +47,9 @@ def _goal_radius_holding(count: int, factor: float) -> float:
     return ROBOT_RADIUS * math.sqrt(factor * count)
 
 
-def _room_with_door(center, half, t: float, side: int, offset: float, door: float) -> dict:
-    """A closed rectangular room as one wall whose two ends are the jambs of its only door.
+def _room_with_door(center, half, t: float, side: int, offset: float, door: float) -> tuple[dict, list]:
+    """A closed rectangular room as one wall whose two ends are the jambs of its only door, and the
+    door's line (its clear opening on the wall's centre line, for the door-flow metric).
 
     `half`: the clear half sizes (to the walls' inner faces); `side`: 0 east, 1 north, 2 west,
     3 south; `offset`: the door's centre from the side's middle; `door`: its clear width."""
@@ -65,7 +66,12 @@ def _room_with_door(center, half, t: float, side: int, offset: float, door: floa
         return (mx + ux * (offset + d), my + uy * (offset + d))
 
     ring = [corners[(side + k) % 4] for k in range(1, 5)]  # from the door round the room back to it
-    return _wall([along(jamb)] + ring + [along(-jamb)], t)
+    line = [[round(float(c), 3) for c in along(d)] for d in (-door / 2, door / 2)]
+    return _wall([along(jamb)] + ring + [along(-jamb)], t), line
+
+
+def _door(name: str, line: list) -> dict:
+    return {"name": name, "line": line}
 
 
 def long_wall(rng) -> dict:
@@ -292,15 +298,18 @@ def evacuation(rng) -> dict:
     offset = rng.uniform(-1, 1) * (along - door / 2 - 0.3)
     goal_radius = _goal_radius_holding(count, rng.uniform(3.0, 4.0))
     target = (half[0] + t + rng.uniform(3, 8) + goal_radius, rng.uniform(-0.5, 0.5) * half[1])
-    return {"duration": 900, "obstacles": [_room_with_door((0, 0), half, t, side, offset, door)],
+    room, line = _room_with_door((0, 0), half, t, side, offset, door)
+    return {"duration": 900, "obstacles": [room], "doors": [_door("exit", line)],
             "groups": [_group("occupants", count, (0, 0), target, goal_radius=goal_radius, columns=columns,
                               spacing=spacing)]}
 
 
-def _office_rooms(rng, rooms: int, corridor: float, t: float) -> tuple[list, list, list]:
+def _office_rooms(rng, rooms: int, corridor: float, t: float) -> tuple[list, list, list, list]:
     """The rooms off the corridor (along +x from x = 0, each side from its west end): their walls,
-    their clear centres, and where each side's row of rooms ends (its last east wall's centre line)."""
+    their clear centres, where each side's row of rooms ends (its last east wall's centre line), and
+    their doors."""
     walls: list = []
+    doors: list = []
     centres: list = []
     ends = [0.0, 0.0]  # north, south
     for _ in range(rooms):
@@ -312,16 +321,18 @@ def _office_rooms(rng, rooms: int, corridor: float, t: float) -> tuple[list, lis
         cx = x0 + t / 2 + width / 2
         cy = (corridor / 2 + t + depth / 2) * (1 if north else -1)  # its corridor wall is the corridor's
         offset = rng.uniform(-1, 1) * (width / 2 - door / 2 - 0.3)
-        walls.append(_room_with_door((cx, cy), (width / 2, depth / 2), t, 3 if north else 1, offset, door))
+        room, line = _room_with_door((cx, cy), (width / 2, depth / 2), t, 3 if north else 1, offset, door)
+        walls.append(room)
+        doors.append(_door(f"room{len(centres)}", line))
         centres.append((cx, cy))
         ends[k] = x0 + t + width
-    return walls, centres, ends
+    return walls, centres, ends, doors
 
 
 def office(rng) -> dict:
     """3-6 rooms (4.6-6 × 4-6 m, doors 1.2-1.6 m) off a 2-3 m corridor; groups of 2-6 in 2+ rooms head for its end's lobby."""
     rooms, corridor, t = int(rng.integers(3, 7)), rng.uniform(2.0, 3.0), rng.uniform(0.15, 0.3)
-    walls, centres, ends = _office_rooms(rng, rooms, corridor, t)
+    walls, centres, ends, doors = _office_rooms(rng, rooms, corridor, t)
     lobby_x = max(ends) + rng.uniform(2, 5)  # the lobby's west wall, a bare stretch of corridor before it
     wall_y = corridor / 2 + t / 2
     walls.append(_wall([(0, -wall_y), (0, wall_y)], t))  # the corridor's closed west end
@@ -332,10 +343,12 @@ def office(rng) -> dict:
     goal_radius = max(1.5, _goal_radius_holding(sum(counts), rng.uniform(3.0, 4.0)))
     lobby = (goal_radius + rng.uniform(1, 3), max(goal_radius + rng.uniform(1, 3), corridor / 2 + t + 1.0))
     target = (lobby_x + t / 2 + lobby[0], 0.0)
-    walls.append(_room_with_door(target, lobby, t, 2, 0.0, corridor))  # its door is the corridor's end
+    lobby_room, lobby_door = _room_with_door(target, lobby, t, 2, 0.0, corridor)  # its door is the corridor's end
+    walls.append(lobby_room)
     groups = [_group(f"room{k}", n, centres[k], target, goal_radius=goal_radius, columns=min(n, 3),
                      spacing=CROWDED_SPACING) for k, n in zip(occupied, counts)]
-    return {"duration": 600, "obstacles": walls, "groups": groups}
+    doors = [doors[k] for k in occupied] + [_door("lobby", lobby_door)]
+    return {"duration": 600, "obstacles": walls, "doors": doors, "groups": groups}
 
 
 ROW_STYLES = {"shelves": (0.5, 1.0), "tables": (0.8, 1.6), "crops": (0.3, 0.6)}  # a row's depth across, m

@@ -104,7 +104,7 @@ _BUILDERS: dict[str, Callable] = {"u": _family_u, "v": _family_v, "nested": _fam
 
 
 def _turned(doc: dict, heading: float) -> dict:
-    """The layout turned by `heading` about the origin (obstacles, starts and targets)."""
+    """The layout turned by `heading` about the origin (obstacles, doors, starts and targets)."""
     for item in doc["obstacles"]:
         kind, shape = next(iter(item.items()))
         if kind == "wall":
@@ -112,6 +112,8 @@ def _turned(doc: dict, heading: float) -> dict:
         else:  # box
             shape["center"] = _rot([shape["center"]], heading)[0]
             shape["angle"] = round(shape["angle"] + math.degrees(heading), 3)
+    for door in doc.get("doors", []):
+        door["line"] = _rot(door["line"], heading)
     for g in doc["groups"]:
         g["target"] = _rot([g["target"]], heading)[0]
         grid = g["start"].pop("grid")  # the block turns with the layout: explicit positions
@@ -129,7 +131,8 @@ def _harder(family: str, seed: int) -> dict:
     for attempt in range(50):  # redraw until every robot has a path
         rng = np.random.default_rng([seed, index, attempt])
         layout = trap_layouts.BUILDERS[family](rng)
-        doc = _turned({"obstacles": layout["obstacles"], "groups": layout["groups"]}, rng.uniform(-math.pi, math.pi))
+        doc = _turned({"obstacles": layout["obstacles"], "groups": layout["groups"],
+                       **({"doors": layout["doors"]} if "doors" in layout else {})}, rng.uniform(-math.pi, math.pi))
         doc = {"name": f"trap-{family}-{seed}", "description": f"random {family} layout (seed {seed})",
                "world": {"dt": 0.03, "duration": layout["duration"], "seed": seed}, **doc}
         try:
