@@ -39,9 +39,11 @@ Neighbours come in the engine's canonical order (by offset), rays in ring order.
 
 ``decide`` returns an N × 2 float array (forces, or velocities with ``output = "velocity"``:
 the engine then applies the force (v − p)/dt, which reaches v up to rounding and the speed
-limit). A wrong shape or dtype, a non-finite value, or an exception inside ``decide`` stops the
-run with a ``ControllerError`` that names the step (and the robot for a bad value); the run's
-result so far is kept on the exception as ``exc.result``, as for Ctrl-C.
+limit). A wrong shape or dtype, a non-finite value, a finite one too large for the engine (beyond
+float64, or a velocity whose force (v − p)/dt overflows), or an exception inside ``decide`` stops
+the run with a ``ControllerError`` that names the controller as the scenario does
+(``ctl/controllers.py:Name``), the step (and the robot for a bad value); the run's result so far is
+kept on the exception as ``exc.result``, as for Ctrl-C.
 """
 from __future__ import annotations
 
@@ -57,14 +59,23 @@ import numpy as np
 
 OUTPUTS = ("force", "velocity")
 
+#: The largest finite float64: no force may exceed it, and a velocity's force (v − p)/dt neither.
+FLOAT_MAX = float(np.finfo(np.float64).max)
+
+#: The file of each module loaded from a path, as the scenario wrote it (``ctl/controllers.py``),
+#: by the module's own generated name: messages name a controller as its user does.
+_written_as: dict[str, str] = {}
+
 
 class ControllerError(RuntimeError):
     """A Python controller failed or answered wrongly; names the step (and robot when known)."""
 
 
 def _describe(controller: Any) -> str:
+    """``where:Class`` with ``where`` as the scenario wrote it: ``ctl/controllers.py:Raises`` for a
+    class loaded from a file, ``package.module:Class`` otherwise."""
     cls = type(controller)
-    return f"{cls.__module__}:{cls.__qualname__}"
+    return f"{_written_as.get(cls.__module__, cls.__module__)}:{cls.__qualname__}"
 
 
 def load_class(spec: str, base: Optional[os.PathLike] = None):
@@ -96,6 +107,7 @@ def load_class(spec: str, base: Optional[os.PathLike] = None):
                 raise ValueError(f"importing {where} failed: {type(exc).__name__}: {exc}") from exc
             finally:
                 sys.path.remove(folder)
+        _written_as[module_name] = where  # the latest spelling: the controller being made now
     else:
         try:
             module = importlib.import_module(where)
@@ -170,16 +182,43 @@ class BatchCaller:
         if out.dtype.kind != "f":
             raise ControllerError(f"{self.name}.decide at step {step} returned dtype {out.dtype}; "
                                   f"expected floating point (float64 or float32)")
-        out = np.ascontiguousarray(out, dtype=np.float64)
-        if self.output == "velocity":
-            out = (out - batch.velocity) / batch.dt
-        if not np.isfinite(out).all():  # the per-row search only when something is wrong
-            bad = ~np.isfinite(out).all(axis=1)
-            i = int(np.flatnonzero(bad)[0])
-            raise ControllerError(f"robot {i} at step {step}: {self.name}.decide returned a non-finite "
-                                  f"{'velocity' if self.output == 'velocity' else 'force'} "
-                                  f"({float(out[i, 0])!r}, {float(out[i, 1])!r}); {int(bad.sum())} robot(s) affected")
-        return out
+        # An overflow is found by value below and said in the error: numpy's RuntimeWarning would
+        # only name a line of swarmnav, and the check would then blame decide for an inf it never returned.
+        with np.errstate(over="ignore", invalid="ignore"):
+            as_float = np.ascontiguousarray(out, dtype=np.float64)
+            force = (as_float - batch.velocity) / batch.dt if self.output == "velocity" else as_float
+        if not np.isfinite(force).all():  # the per-row searches only when something is wrong
+            raise self._not_finite(out, as_float, force, batch)
+        return force
+
+    def _not_finite(self, out: np.ndarray, as_float: np.ndarray, force: np.ndarray, batch) -> ControllerError:
+        """Which of decide's answer, its float64 copy or the force it asks for is not finite, and where."""
+        kind = "velocity" if self.output == "velocity" else "force"
+        if not np.isfinite(out).all():
+            return self._bad_rows(out, np.isfinite(out), batch.step, f"a non-finite {kind}")
+        if not np.isfinite(as_float).all():  # a long double beyond float64
+            return self._bad_rows(out, np.isfinite(as_float), batch.step, f"the {kind}",
+                                  why=f", finite but too large for float64 (at most {FLOAT_MAX:.2g})")
+        return self._bad_rows(out, np.isfinite(force), batch.step, "the velocity",
+                              why=f", finite but too large: the force (v − p)/dt it asks for overflows; a velocity "
+                                  f"must stay within {FLOAT_MAX * batch.dt:.3g} m/s of the robot's own "
+                                  f"(dt {batch.dt:g} s)")
+
+    def _bad_rows(self, out: np.ndarray, fine: np.ndarray, step: int, what: str, why: str = "") -> ControllerError:
+        """The error for the rows of ``out`` where ``fine`` is false: the first one's robot and values."""
+        bad = ~fine.all(axis=1)
+        i = int(np.flatnonzero(bad)[0])
+        values = ", ".join(_shown(v) for v in out[i])
+        return ControllerError(f"robot {i} at step {step}: {self.name}.decide returned {what} ({values}){why}; "
+                               f"{int(bad.sum())} robot(s) affected")
+
+
+def _shown(v) -> str:
+    """A returned value as Python prints a float (nan, 1e+308, 0.0); a long double beyond float64 as
+    numpy prints it (1e+400)."""
+    with np.errstate(over="ignore"):
+        f = float(v)
+    return repr(f) if np.isfinite(f) or not np.isfinite(v) else np.format_float_scientific(v, trim="-")
 
 
 def engine_controller(controller: Any):

@@ -268,6 +268,87 @@ def test_options_that_the_class_refuses(tmp_path):
         swarmnav.run(swarmnav.load_scenario(path), progress=False)
 
 
+CONTROLLERS = """\
+import numpy as np
+
+
+class Raises:
+    def decide(self, batch):
+        raise ValueError("no way")
+
+
+class WrongShape:
+    def decide(self, batch):
+        return np.zeros((1, 2))
+
+
+class BadMemory:
+    memory_size = -1
+
+    def decide(self, batch):
+        return np.zeros((len(batch.position), 2))
+
+
+class Huge:
+    output = "velocity"
+
+    def decide(self, batch):
+        out = np.zeros((len(batch.position), 2))
+        out[3] = 1e308  # finite, but (v - p) / dt is not
+        return out
+
+
+class Wide:
+    def decide(self, batch):
+        out = np.zeros((len(batch.position), 2), dtype=np.longdouble)
+        out[2, 1] = np.longdouble("1e400")  # finite in long double, beyond float64
+        return out
+"""
+
+
+def in_a_folder(tmp_path, name: str) -> Path:
+    """A scenario naming ``ctl/controllers.py:NAME`` beside it, as a user's project would."""
+    (tmp_path / "ctl").mkdir(exist_ok=True)
+    (tmp_path / "ctl" / "controllers.py").write_text(CONTROLLERS)
+    return write(tmp_path, f"controller:\n  kind: python\n  class: ctl/controllers.py:{name}\n")
+
+
+@pytest.mark.parametrize("name, words", [
+    ("Raises", "ctl/controllers.py:Raises.decide raised ValueError at step 0 (deciding for robots 0..8): no way"),
+    ("WrongShape", "ctl/controllers.py:WrongShape.decide at step 0 returned shape (1, 2); expected (9, 2)"),
+    ("BadMemory", "controller.class: ctl/controllers.py:BadMemory.memory_size must be a whole number 0..4096"),
+])
+def test_errors_name_the_controller_as_the_scenario_does(tmp_path, capsys, name, words):
+    from swarmnav import cli
+
+    path = in_a_folder(tmp_path, name)
+    code = cli.main(["run", str(path), "--out", str(tmp_path / "out"), "--no-plot", "--quiet"])
+    err = capsys.readouterr().err
+    assert code in (cli.EXIT_FAILED, cli.EXIT_INVALID) and words in err, err
+    assert "swarmnav_user" not in err
+
+
+@pytest.mark.parametrize("name, words", [
+    ("Huge", r"robot 3 at step 0: ctl/controllers\.py:Huge\.decide returned the velocity \(1e\+308, 1e\+308\), "
+             r"finite but too large: the force \(v − p\)/dt it asks for overflows; a velocity must stay within "
+             r"5\.39e\+306 m/s of the robot's own \(dt 0\.03 s\); 1 robot\(s\) affected"),
+    ("Wide", r"robot 2 at step 0: ctl/controllers\.py:Wide\.decide returned the force \(0\.0, 1e\+400\), finite "
+             r"but too large for float64 \(at most 1\.8e\+308\); 1 robot\(s\) affected"),
+])
+def test_a_finite_answer_too_large_says_what_overflowed_without_a_numpy_warning(tmp_path, name, words):
+    import warnings
+
+    if name == "Wide" and np.finfo(np.longdouble).max <= np.finfo(np.float64).max:
+        pytest.skip("long double is float64 here")
+    s = swarmnav.load_scenario(in_a_folder(tmp_path, name))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")  # as on a terminal: a RuntimeWarning would be shown
+        with pytest.raises(ControllerError, match=words) as info:
+            swarmnav.run(s, threads=1, progress=False)
+    assert [str(w.message) for w in caught] == []
+    assert info.value.result.metrics["interrupted"] is True and info.value.result.metrics["steps"] == 0
+
+
 def test_load_class_forms():
     assert load_class("target_only:TargetOnly") is TargetOnly  # importable module (examples on the path)
     cls = load_class(f"{EXAMPLES / 'paper_terms.py'}:TargetGroup")
