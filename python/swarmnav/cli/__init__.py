@@ -1,7 +1,8 @@
 """The ``swarmnav`` command line: validate, run, demo, params (and the picture commands).
 
 Exit codes: 0 the command completed, 1 a run or output failed, 2 bad input (one line, no
-traceback), 130 interrupted by Ctrl-C (after writing what was computed).
+traceback), 130 interrupted by Ctrl-C, 143 stopped by SIGTERM (either after writing what was
+computed: SIGTERM takes Ctrl-C's path, see swarmnav.interrupts).
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import sys
 from typing import Optional, Sequence
 
 from . import compare, pictures, runs, sweeps, tune
+from ..interrupts import exit_code, sigterm_as_interrupt
 from ..scenario.errors import printable
 from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, UsageError
 
@@ -31,6 +33,11 @@ def _error(text: str) -> None:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    with sigterm_as_interrupt():  # SIGTERM keeps what Ctrl-C keeps
+        return _main(argv)
+
+
+def _main(argv: Optional[Sequence[str]]) -> int:
     from ..scenario import ScenarioError
 
     args = build_parser().parse_args(argv)
@@ -39,9 +46,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (ScenarioError, UsageError) as exc:
         _error(f"swarmnav: error: {exc}")
         return EXIT_INVALID
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM as Terminated
         print("swarmnav: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return exit_code(exc)
     except OSError as exc:  # OutputError (full disk, ...), a missing file, --out naming a file, ...
         _error(f"swarmnav: error: {exc}")
         return EXIT_FAILED

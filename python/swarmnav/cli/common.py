@@ -5,7 +5,7 @@ import argparse
 
 from ..scenario.limits import MAX_THREADS
 
-EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130  # SIGTERM: 143 (interrupts.exit_code)
 
 
 class UsageError(Exception):

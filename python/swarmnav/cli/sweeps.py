@@ -1,7 +1,7 @@
 """The ``swarmnav sweep`` and ``swarmnav study`` commands (registered by cli.py).
 
 Exit codes as in cli.py: 0 done, 1 the executor failed (rows kept), 2 bad input,
-130 interrupted by Ctrl-C (every finished row kept; finish with ``--resume``).
+130 interrupted by Ctrl-C, 143 by SIGTERM (every finished row kept; finish with ``--resume``).
 """
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ import threading
 from pathlib import Path
 from typing import Optional
 
-from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, UsageError
+from ..interrupts import exit_code
+from .common import EXIT_FAILED, EXIT_OK, UsageError
 
 
 def _say(message: str) -> None:
@@ -139,9 +140,10 @@ def _resume_hint(argv: list) -> str:
 
 def _on_executor(args, argv: list, work, *, interrupted: str, stopped: str) -> tuple:
     """Runs ``work(client, where)`` on the executor the arguments ask for (local worker processes
-    or a Dask cluster, closed afterwards). Ctrl-C and a failed executor become one line on stderr
-    that says how to continue (``interrupted`` and ``stopped``, with ``{exc}`` and ``{again}``, the
-    command with --resume) and their exit codes. Returns (exit code, what ``work`` returned or None)."""
+    or a Dask cluster, closed afterwards). Ctrl-C (or SIGTERM) and a failed executor become one line
+    on stderr that says how to continue (``interrupted`` and ``stopped``, with ``{exc}`` and ``{again}``,
+    the command with --resume) and their exit codes (130 or 143; 1). Returns (exit code, what
+    ``work`` returned or None)."""
     from ..sweeps import SweepAborted, SweepInterrupted
 
     client, where = _executor(args)
@@ -150,7 +152,7 @@ def _on_executor(args, argv: list, work, *, interrupted: str, stopped: str) -> t
         return EXIT_OK, work(client, where)
     except SweepInterrupted as exc:
         _say("swarmnav: " + interrupted.format(exc=exc, again=again))
-        return EXIT_INTERRUPTED, None
+        return exit_code(exc), None
     except SweepAborted as exc:
         _say("swarmnav: " + stopped.format(exc=exc, again=again))
         return EXIT_FAILED, None

@@ -1,7 +1,7 @@
 """The ``swarmnav tune`` command.
 
 Exit codes as in the other commands: 0 done, 1 the executor failed (trials kept), 2 bad input,
-130 interrupted by Ctrl-C (finished trials and runs kept; continue with ``--resume``).
+130 interrupted by Ctrl-C, 143 by SIGTERM (finished trials and runs kept; continue with ``--resume``).
 """
 from __future__ import annotations
 

@@ -1,6 +1,7 @@
 """The sweep's errors: a bad spec or folder, an interrupt, a failed executor."""
 from __future__ import annotations
 
+import signal
 from typing import Any
 
 from ..scenario import ScenarioError
@@ -12,9 +13,10 @@ class SweepError(ScenarioError):
 
 class SweepInterrupted(KeyboardInterrupt):
     """Ctrl-C (or SIGTERM) stopped the sweep; every finished row was kept. ``.outcome`` (an
-    ``Outcome``) holds them."""
+    ``Outcome``) holds them; ``.signum`` is the signal that stopped it (swarmnav.interrupts)."""
 
     outcome: Any = None
+    signum: int = signal.SIGINT
 
 
 class SweepAborted(RuntimeError):

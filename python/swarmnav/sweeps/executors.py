@@ -13,6 +13,7 @@ import signal
 import threading
 from typing import Any, Callable, Optional, Protocol, Sequence
 
+from ..interrupts import interrupt_for
 from .task import run_task
 
 #: ``emit(task, result)``: hands one finished run to the sweep (journal, bar, counts).
@@ -20,10 +21,12 @@ Emit = Callable[[dict, dict], None]
 
 
 class Stop:
-    """SIGINT/SIGTERM set a flag the loops poll; a second Ctrl-C raises KeyboardInterrupt at once."""
+    """SIGINT/SIGTERM set a flag the loops poll; a second one raises KeyboardInterrupt at once
+    (Terminated for SIGTERM). ``signum``: the last of them (SIGINT until one came)."""
 
     def __init__(self, say: Callable[[str], None]):
         self.requested = False
+        self.signum = int(signal.SIGINT)
         self._say = say
         self._saved: dict = {}
 
@@ -39,10 +42,12 @@ class Stop:
         return False
 
     def _handle(self, signum, frame):
+        self.signum = int(signum)
         if self.requested:
-            raise KeyboardInterrupt
+            raise interrupt_for(signum)
         self.requested = True
-        self._say("stopping: no new runs start; finished runs are kept (Ctrl-C again to stop at once)")
+        by = "" if signum == signal.SIGINT else f" ({signal.Signals(signum).name})"
+        self._say(f"stopping{by}: no new runs start; finished runs are kept (Ctrl-C again to stop at once)")
 
     def interrupt(self) -> None:
         """What a KeyboardInterrupt raised inside a run means: stop after this."""

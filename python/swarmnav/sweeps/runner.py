@@ -219,6 +219,7 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
         if interrupted:
             exc = SweepInterrupted(f"interrupted: {len(rows)} of {len(runs)} runs recorded in {out}")
             exc.outcome = outcome
+            exc.signum = stop.signum
             raise exc
         return outcome
 

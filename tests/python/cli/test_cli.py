@@ -1,5 +1,5 @@
 """The ``swarmnav`` command line as a whole: its sub-commands, ``python -m swarmnav``, and
-Ctrl-C during ``swarmnav run`` (exit 130, the partial run written)."""
+Ctrl-C (exit 130) and SIGTERM (exit 143) during ``swarmnav run``, the partial run written."""
 
 from __future__ import annotations
 
@@ -48,8 +48,10 @@ def test_params_lists_the_engine_table(capsys):
 
 
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
-def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_path):
-    """SIGINT once the run is stepping (its progress bar, on a pseudo-terminal, shows steps done),
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["SIGINT", "SIGTERM"])
+def test_ctrl_c_or_sigterm_during_swarmnav_run_writes_the_partial_run(tmp_path, sig, code):
+    """SIGINT (Ctrl-C; exit 130) or SIGTERM (a supervisor's stop, the same path; exit 143 = 128 +
+    15) once the run is stepping (its progress bar, on a pseudo-terminal, shows steps done),
     then the stop is measured from the signal in CPU time, which a loaded host does not stretch:
     the engine stops within 50 ms, so what remains is saving the partial run and exiting (1.1-1.3
     CPU-s on a quiet host; 1.5 was too tight and failed once in a full suite run). A run that went
@@ -66,16 +68,17 @@ def test_ctrl_c_during_swarmnav_run_writes_the_partial_run_and_exits_130(tmp_pat
         assert term.proc.poll() is None, "the run ended before it could be interrupted:\n" + term.text()
         at_signal = cpu_seconds(term.proc.pid)
         steps_before = term.steps_shown(LONG_RUN_STEPS)
-        term.proc.send_signal(signal.SIGINT)
-        code, cpu = term.finish(timeout=30)
+        term.proc.send_signal(sig)
+        exit_code, cpu = term.finish(timeout=30)
     finally:
         if term.proc.returncode is None:
             term.proc.kill()
             term.proc.wait()
     stderr = term.text()
     after = cpu - at_signal
-    assert code == 130, stderr
-    assert after < 3.0, f"{after:.2f} CPU seconds from SIGINT to exit (a run that went on stepping?)"
+    assert exit_code == code, stderr
+    name = signal.Signals(sig).name
+    assert after < 3.0, f"{after:.2f} CPU seconds from {name} to exit (a run that went on stepping?)"
     assert "Traceback" not in stderr
     assert "interrupted: partial run written to" in stderr
     assert stderr.rstrip().endswith("swarmnav: interrupted")

@@ -1,4 +1,5 @@
-"""``swarmnav sweep`` and ``swarmnav study`` on the command line: tables, one-line errors, Ctrl-C and resume."""
+"""``swarmnav sweep`` and ``swarmnav study`` on the command line: tables, one-line errors, Ctrl-C,
+SIGTERM and resume."""
 from __future__ import annotations
 
 import signal
@@ -11,7 +12,9 @@ import pytest
 # Installed by the README's test command (pip install ".[test,sweep,dask]"): missing is a failure.
 import pandas as pd
 
+from support.processes import alive, descendants, wait_for
 from support.sweep_specs import OPEN, SCENARIOS, cli, env, journal_lines, spec_doc, write_spec
+from support.tied import tied_popen
 
 
 
@@ -89,3 +92,36 @@ def test_cli_ctrl_c_keeps_rows_and_resume_completes(tmp_path):
     assert len(rows) == 120 and len({r["key"] for r in rows}) == 120
     final = pd.read_parquet(out / "results.parquet")
     assert final["seed"].tolist() == list(range(120)) and (final["status"] == "ok").all()
+
+
+def test_cli_sigterm_stops_a_study_as_ctrl_c_does_and_exits_143(tmp_path):
+    """SIGTERM (a supervisor stopping the job) takes Ctrl-C's path: the finished rows are kept and
+    tabled, the --resume command is printed, the workers end with the study, and the exit code is
+    128 + 15."""
+    study = {"name": "mini", "scenarios": [str(SCENARIOS / "paper-wall.yaml")], "seeds": 120,
+             "overrides": {"groups.*.start.jitter": 0.3}, "variants": {"full": {}}}
+    spec = write_spec(tmp_path / "mini.yaml", study)
+    out, docs = tmp_path / "out", tmp_path / "docs"
+    docs.mkdir()
+    proc = tied_popen([sys.executable, "-m", "swarmnav", "study", "--spec", str(spec), "--out", str(out),
+                       "--docs", str(docs), "--workers", "2", "--quiet"], env=env(), stdout=subprocess.PIPE,
+                      stderr=subprocess.PIPE, text=True)
+    workers: set = set()
+    try:
+        wait_for(lambda: len(journal_lines(out)) >= 10 or proc.poll() is not None, 120, "ten rows in the journal")
+        assert proc.poll() is None, "the study ended before it could be stopped"
+        workers = descendants(proc.pid)
+        assert len(workers) >= 2, workers
+        proc.send_signal(signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 143, stderr
+    assert "Traceback" not in stderr
+    assert "--resume" in stderr and "interrupted:" in stderr
+    rows = journal_lines(out)
+    assert 10 <= len(rows) < 120
+    assert len(pd.read_csv(out / "results.csv")) == len(rows)
+    wait_for(lambda: not any(alive(p) for p in workers), 10, "the study's workers to end")

@@ -1,13 +1,20 @@
-"""``swarmnav compare``: the leaderboard's plan, its table and the doc block it rewrites."""
+"""``swarmnav compare``: the leaderboard's plan, its table, the doc block it rewrites, and SIGTERM."""
 import csv
 import json
+import os
 import shutil
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from swarmnav import cli
 from swarmnav.sweeps import compare as board
+from support.processes import alive, descendants, wait_for
+from support.tied import tied_popen
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -62,3 +69,34 @@ def test_compare_refuses_unknown_kinds_and_families(capsys):
     assert "--kinds: unknown controller kind 'rvo'" in capsys.readouterr().err
     assert cli.main(["compare", "--traps", "u,labyrinth"]) == cli.EXIT_INVALID
     assert "--traps: unknown trap family 'labyrinth'" in capsys.readouterr().err
+
+
+def test_sigterm_stops_compare_as_ctrl_c_does_exit_143_and_no_worker_left(tmp_path):
+    """SIGTERM takes Ctrl-C's path: the runs in flight finish, the pool is shut down (no worker
+    outlives the command) and the exit code is 128 + 15, after the one line Ctrl-C prints."""
+    scenarios = tmp_path / "scenarios"
+    scenarios.mkdir()
+    shutil.copy(ROOT / "scenarios" / "paper-wall.yaml", scenarios)
+    proc = tied_popen([sys.executable, "-m", "swarmnav", "compare", "--seeds", "400", "--kinds", "potential_field",
+                       "--traps", "", "--scenario-dir", str(scenarios), "--workers", "2", "--out",
+                       str(tmp_path / "out")], env=dict(os.environ, MPLBACKEND="Agg"), stdout=subprocess.PIPE,
+                      stderr=subprocess.PIPE, text=True)
+    workers: set = set()
+    try:
+        wait_for(lambda: len(descendants(proc.pid)) >= 2 or proc.poll() is not None, 120, "two workers")
+        assert proc.poll() is None, "compare ended before it could be stopped"
+        time.sleep(1.0)  # the workers are running
+        workers = descendants(proc.pid)
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=60)
+        # An orphaned worker would also hold the command's stderr open: look before reading it.
+        wait_for(lambda: not any(alive(p) for p in workers), 10, "compare's workers to end")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        for pid in workers:  # the test leaves nothing behind, whatever happened
+            if alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        stderr = proc.communicate()[1]
+    assert proc.returncode == 143, stderr
+    assert stderr.strip().splitlines()[-1] == "swarmnav: interrupted" and "Traceback" not in stderr
