@@ -148,6 +148,8 @@ std::vector<ParamInfo> makeRegistry() {
                      &C::arrived_drift, 0.0, 100));
   r.push_back(number("keep_right", "-", "against an oncoming robot ahead the heading bends right by atan(this)",
                      &C::keep_right, 0.0, 100));
+  r.push_back(flag("arrived_settle", "arrived robots stop when they block no lane, nobody is too close and no neighbour in sight is still coming",
+                   &C::arrived_settle));
   addWeights(r, "too_close", &C::too_close);
   addWeights(r, "arrived", &C::arrived);
   addWeights(r, "trapped", &C::trapped);

@@ -12,7 +12,7 @@ Vec2 laneYield(const Perception& p, double lane) {
     const Vec2 qj = p.position + nb.offset;
     const Vec2 seg = p.target - qj;
     const double length = seg.norm();
-    // Only for a robot still outside the goal disc and farther out than this one.
+    // Only for a robot still outside the goal disc and farther out than this one (nobodyComing's rule).
     if (length <= own + 0.5 || length <= p.goal_radius) continue;
     const Vec2 u = seg / length;
     const Vec2 rel = -nb.offset;  // this robot seen from the neighbour
@@ -26,6 +26,17 @@ Vec2 laneYield(const Perception& p, double lane) {
     aside += (1.0 - dist / lane) * out;
   }
   return aside;
+}
+
+bool nobodyComing(const Perception& p) {
+  const double own = (p.target - p.position).norm();
+  for (const auto& nb : p.neighbours) {
+    const Vec2 to_target = p.target - (p.position + nb.offset);
+    const double length = to_target.norm();
+    if (length <= own + 0.5 || length <= p.goal_radius) continue;
+    if ((p.velocity + nb.relative_velocity).dot(to_target) > 0.1 * length) return false;
+  }
+  return true;
 }
 
 Vec2 keepRight(const Perception& p, const Vec2& heading, double keep_right, double lane) {

@@ -69,11 +69,16 @@ Decision PaperController::decide(const Perception& p, PaperMemory& memory) const
   Decision d;
   d.event = static_cast<int>(event);
   d.weights[0] = w.alpha, d.weights[1] = w.beta, d.weights[2] = w.gamma, d.weights[3] = w.delta;
+  bool settled = false;
   if (c.use_target) {
     if (memory.arrived && c.use_priority && mapped) {
       // Arrived: step out of the lane of any robot farther out, and otherwise drift further in,
       // so the goal fills from its centre and its rim stays free for those still coming.
       const Vec2 aside = laneYield(p, c.yield_lane);
+      // Inside the goal disc only: one pushed out of it keeps drifting in, or it could hold out a robot
+      // that waits behind it (a robot that stands is taken for one that has arrived).
+      settled = c.arrived_settle && goal_distance <= p.goal_radius && aside.squaredNorm() == 0 &&
+                event != Event::TooClose && nobodyComing(p);
       d.terms[int(PaperTerm::Target)] = c.u_max * clampNorm(aside, 1.0) + c.arrived_drift * targetForce(p.position, p.target, c.u_max);
     } else if (memory.arrived && c.use_priority) {
       d.terms[int(PaperTerm::Target)] =
@@ -109,6 +114,9 @@ Decision PaperController::decide(const Perception& p, PaperMemory& memory) const
   }
   d.terms[int(PaperTerm::Damping)] = p.velocity;
   d.force = w.alpha * d.terms[0] + w.beta * d.terms[1] + w.gamma * d.terms[2] - w.delta * d.terms[3];  // eq. 1
+  // Settled: an arrived robot with nothing to make way for has nowhere to be, and stops (the terms
+  // stay as computed, for introspection); it moves again as soon as someone needs the floor.
+  if (settled) d.force = clampNorm(-p.velocity / p.dt, c.u_max);
   return d;
 }
 

@@ -86,6 +86,7 @@ std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vecto
     // The half moves by half of what the two close in a step: a neighbour coming faster than this
     // robot takes that much more of this robot's half by the next step, so it counts now.
     const double share = 0.5 * (gap - std::max(0.0, theirs - own) * p.dt);
+    if (share >= free_gap) continue;  // approach(share) ≥ max_speed: cannot bind (and skips its root)
     const double c = approach(share);
     if (c >= p.max_speed) continue;  // permits every velocity within max_speed
     lines.push_back(orcaStepLine(towards, c));

@@ -230,5 +230,23 @@ TEST(MakeWay, KeepRightBendsTheHeadingOnlyForAnOncomingRobotAhead) {
   EXPECT_EQ(keepRight(at(Vec2(0, 0), Vec2(20, 0), nbs), Vec2(1, 0), 0.5, 2.5), Vec2(1, 0));
 }
 
+TEST(MakeWay, NobodyComingCountsOnlyRobotsFartherOutThatMoveIn) {
+  // Target at the origin, goal radius 2; this robot at (1, 0), 1 m from the target, standing.
+  std::vector<NeighbourReading> nbs(1);
+  nbs[0].offset = Vec2(4, 0);  // at (5, 0): 5 m out, 4 m farther than this robot, outside the disc
+  nbs[0].distance = 4.0;
+  nbs[0].relative_velocity = Vec2(-0.5, 0);  // moving in at 0.5 m/s (> 0.1): coming
+  EXPECT_FALSE(nobodyComing(at(Vec2(1, 0), Vec2(0, 0), nbs)));
+  nbs[0].relative_velocity = Vec2(-0.05, 0);  // 0.05 m/s towards the target: standing, not coming
+  EXPECT_TRUE(nobodyComing(at(Vec2(1, 0), Vec2(0, 0), nbs)));
+  nbs[0].relative_velocity = Vec2(0, 0.5);  // across the way to the target, not towards it
+  EXPECT_TRUE(nobodyComing(at(Vec2(1, 0), Vec2(0, 0), nbs)));
+  nbs[0].relative_velocity = Vec2(-0.5, 0);
+  nbs[0].offset = Vec2(0.4, 0);  // at (1.4, 0): only 0.4 m farther out (and inside the disc)
+  EXPECT_TRUE(nobodyComing(at(Vec2(1, 0), Vec2(0, 0), nbs)));
+  nbs[0].offset = Vec2(1.4, 0);  // at (2.4, 0): 1.4 m farther, outside the disc, moving in
+  EXPECT_FALSE(nobodyComing(at(Vec2(1, 0), Vec2(0, 0), nbs)));
+}
+
 }  // namespace
 }  // namespace swarmnav

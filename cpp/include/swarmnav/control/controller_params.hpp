@@ -65,6 +65,7 @@ struct ControllerParams {
   double yield_lane = 2.5;              ///< arrived robots clear a lane this wide each side of a coming robot's line to the goal, m
   double arrived_drift = 0.5;           ///< arrived robots' pull further in (a fraction of eq. 2)
   double keep_right = 0.5;              ///< against an oncoming robot ahead, bend the heading right by atan(this)
+  bool arrived_settle = false;          ///< arrived robots with nothing to make way for stop (docs/controller.md; off: costs arrivals in dead ends)
   // Priority table (event → α, β, γ, δ)
   Weights too_close{0.3, 5.0, 3.0, 1.0};
   Weights arrived{1.0, 0.1, 1.0, 2.0};

@@ -14,6 +14,12 @@ namespace swarmnav {
 /// grows from 0 at the lane's edge to 1. Zero when it blocks nobody.
 Vec2 laneYield(const Perception& perception, double lane);
 
+/// True when no neighbour in sight is still coming, as far as the robot can tell: none stands
+/// outside the goal disc, more than 0.5 m farther from the target than the robot itself (as the
+/// robots laneYield makes way for) and moving towards the target at more than 0.1 m/s (one that
+/// stands has arrived or waits: it is not coming now).
+bool nobodyComing(const Perception& perception);
+
 /// The heading `heading_unit` bent right by atan(`keep_right`) when a neighbour ahead, closer than
 /// `lane` to the heading line, comes towards the robot (its own velocity has a component of more
 /// than 0.2 m/s against the heading); otherwise the heading itself. Both robots of an oncoming
