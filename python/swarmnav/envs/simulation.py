@@ -88,6 +88,7 @@ class Simulation:
 
     def reset(self, seed: int) -> np.ndarray:
         """A fresh world with ``world.seed = seed`` (the start jitter); the first observations."""
+        from ..scenario.controller import safety_settings
         from ..world import build_world
 
         scenario = self.scenario
@@ -97,6 +98,9 @@ class Simulation:
         self.feed = _Feed(self.n)
         self.engine_side = engine_controller(self.feed)
         self.world.set_python_controller(self.engine_side)
+        # The agents' actions are the agents' own: the safety layer shields them only when the
+        # scenario asks for it (controller.safety: true), as for any Python controller.
+        self.world.set_safety(*safety_settings(scenario.controller, python_object=True))
         self.batch = self.world.sense_batch(self.engine_side)
         self.done = np.zeros(self.n, dtype=bool)
         self.distance = self._distance()

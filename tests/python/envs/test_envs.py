@@ -170,3 +170,18 @@ def test_bad_options():
         envs.parallel_env(OPEN, neighbours=-1)
     with pytest.raises(ValueError, match="render_mode"):
         envs.gym_env(OPEN, render_mode="human")
+
+
+def test_the_safety_layer_shields_actions_only_when_the_scenario_asks():
+    # The same head-on drive as above: with controller.safety true the robots never meet.
+    d = doc([(0.0, 0.0), (1.0, 0.0)], target=(30.0, 0.0))
+    d["controller"] = {"kind": "paper", "safety": True}
+    env = envs.parallel_env(d)
+    env.reset(seed=0)
+    assert env.sim.world.safety["enabled"]
+    for _ in range(30):
+        env.step({"robot_0": np.array([10.0, 0.0], np.float32), "robot_1": np.array([-10.0, 0.0], np.float32)})
+    assert len(env.sim.world.collisions) == 0
+    plain = envs.parallel_env(doc([(0.0, 0.0), (1.0, 0.0)], target=(30.0, 0.0)))
+    plain.reset(seed=0)
+    assert not plain.sim.world.safety["enabled"]
