@@ -1,6 +1,8 @@
 """Atomic file writes: a temporary file in the same folder, renamed into place.
 
-A crash, Ctrl-C or a full disk never leaves a half-written output under the final name.
+A crash, Ctrl-C or a full disk never leaves a half-written output under the final name. The
+temporary is ``.<final name>.<pid>.<8 random characters>.tmp``: one that a killed writer (kill -9,
+a power cut) left behind is removed by the next write into its folder, once its pid is dead.
 """
 from __future__ import annotations
 
@@ -9,15 +11,36 @@ import errno
 import fcntl
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
-from typing import IO, Any, Iterable, Iterator
+from typing import IO, Any, Iterable, Iterator, Optional
 
 import numpy as np
 
 
 class OutputError(OSError):
-    """An output could not be written (full disk, permissions, ...); nothing was left half-written."""
+    """An output could not be written (full disk, permissions, ...); nothing was left half-written.
+    ``reason``: why, in words, without the file (``"runs/x is a file, not a folder"``)."""
+
+    reason: str = ""
+
+
+def cannot_write(path: object, code: Optional[int], reason: str) -> OutputError:
+    """OutputError ``"cannot write <path>: <reason>"`` (its ``reason`` kept for the command line)."""
+    exc = OutputError(code, f"cannot write {path}: {reason}")
+    exc.reason = reason
+    return exc
+
+
+def in_words(exc: OSError, path: Path) -> str:
+    """Why ``path`` could not be written: a file where a folder must be is named as such (the OS
+    says "File exists" or "Not a directory"); otherwise the OS's reason, without "[Errno N]"."""
+    if exc.errno in (errno.ENOTDIR, errno.EEXIST):
+        for above in (path, *path.parents):
+            if above.exists() and not above.is_dir():
+                return f"{above} is a file, not a folder"
+    return exc.strerror or str(exc)
 
 
 def check_writable_dir(path: str | os.PathLike) -> None:
@@ -29,14 +52,13 @@ def check_writable_dir(path: str | os.PathLike) -> None:
     while not existing.exists() and existing.parent != existing:
         existing = existing.parent
     if not existing.is_dir():
-        what = "it is" if existing == p else f"{existing} is"
-        raise OutputError(errno.ENOTDIR, f"cannot write {p}: {what} a file, not a folder")
+        raise cannot_write(p, errno.ENOTDIR, f"{existing} is a file, not a folder")
     try:
         fd, probe = tempfile.mkstemp(prefix=".swarmnav-probe.", dir=existing)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise OutputError(exc.errno, f"cannot write {p}: {exc.strerror or exc}") from None
+        raise cannot_write(p, exc.errno, in_words(exc, p)) from None
 
 
 @contextlib.contextmanager
@@ -45,9 +67,10 @@ def atomic_open(path: str | os.PathLike, mode: str = "wb") -> Iterator[IO[Any]]:
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        remove_orphans(path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent)
     except OSError as exc:
-        raise OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from exc
+        raise cannot_write(path, exc.errno, in_words(exc, path)) from exc
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs are ordinary files
         with os.fdopen(fd, mode) as f:
@@ -62,11 +85,44 @@ def atomic_open(path: str | os.PathLike, mode: str = "wb") -> Iterator[IO[Any]]:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         if isinstance(exc, OSError) and not isinstance(exc, OutputError):
-            raise OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from exc
+            raise cannot_write(path, exc.errno, in_words(exc, path)) from exc
         raise
 
 
 _staging: list[list[tuple[str, Path]]] = []
+
+#: atomic_open's temporary names (mkstemp's 8 random characters are [a-z0-9_]); nothing else is removed.
+_TEMPORARY = re.compile(r"\.(?P<name>.+)\.(?P<pid>[1-9][0-9]{0,9})\.[a-z0-9_]{8}\.tmp")
+
+
+def remove_orphans(folder: str | os.PathLike[str]) -> list[Path]:
+    """Removes the temporaries of ``atomic_open`` in ``folder`` whose writer is dead (killed
+    mid-write: they can be tens of MB) and returns them. Only regular files with exactly that
+    name pattern go; a file whose pid is alive (or belongs to another user) is being written
+    and stays. Never raises: a folder that cannot be read is left to the write to report."""
+    removed = []
+    with contextlib.suppress(OSError):
+        with os.scandir(os.fspath(folder)) as entries:
+            for entry in entries:
+                m = _TEMPORARY.fullmatch(entry.name)
+                if m is None or not entry.is_file(follow_symlinks=False) or _alive(int(m["pid"])):
+                    continue
+                with contextlib.suppress(OSError):
+                    os.unlink(entry.path)
+                    removed.append(Path(entry.path))
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):
+        pass  # another user's process (EPERM), or a pid that cannot be asked about: keep its file
+    return True
 
 
 @contextlib.contextmanager
@@ -96,7 +152,7 @@ def staged(remove: Iterable[Path] = ()) -> Iterator[None]:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(tmp)
         # the final name, never the temporary one
-        raise OutputError(exc.errno, f"cannot write {current}: {exc.strerror or exc}") from exc
+        raise cannot_write(current, exc.errno, exc.strerror or str(exc)) from exc
 
 
 @contextlib.contextmanager
@@ -111,7 +167,7 @@ def folder_lock(folder: str | os.PathLike, what: str = "run") -> Iterator[Path]:
         path.mkdir(parents=True, exist_ok=True)
         fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
     except OSError as exc:
-        raise OutputError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from exc
+        raise cannot_write(path, exc.errno, in_words(exc, path)) from exc
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

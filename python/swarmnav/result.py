@@ -68,7 +68,7 @@ class Result:
         try:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise atomic.OutputError(exc.errno, f"cannot write {out}: {exc.strerror or exc}") from exc
+            raise atomic.cannot_write(out, exc.errno, atomic.in_words(exc, out)) from exc
         stale = [out / name for name in DERIVED_FILES
                  if not (name == "introspection.npz" and self.introspection is not None) and (out / name).exists()]
         with atomic.staged(remove=stale):  # all files or none: never a new trajectory beside an old metrics.json

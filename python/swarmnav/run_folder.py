@@ -20,6 +20,10 @@ from typing import Optional
 import numpy as np
 
 RUN_FILES = ("metrics.json", "scenario.json", "trajectory.npz")
+#: What marks a folder as a sweep's (``swarmnav sweep``, ``study``): its journal and manifest
+#: (``swarmnav.sweeps.JOURNAL`` and ``MANIFEST``, not imported: that would load the sweep machinery
+#: into every run) and its tables.
+SWEEP_FILES = ("rows.jsonl", "sweep.json", "results.parquet", "results.csv")
 MAX_JSON_BYTES = 64 * 1024 * 1024
 #: No recorded number is larger (the world holds ±1e6 m, the engine counts 2**31 steps); larger
 #: ones would overflow the pictures' fixed-point arithmetic (centimetres as 64-bit integers).
@@ -32,6 +36,13 @@ class RunFolderError(ValueError):
     def __init__(self, path, key: Optional[str], reason: str):
         self.path, self.key, self.reason = Path(path), key, reason
         super().__init__(f"{path}: {key + ': ' if key else ''}{reason}")
+
+
+def present(folder, names) -> list:
+    """Those of ``names`` that are files in ``folder``: a run and a sweep never share a folder
+    (``swarmnav run`` refuses a folder with ``SWEEP_FILES``, ``swarmnav sweep`` one with a run's
+    metrics.json or trajectory.npz): one would read the other's files as its own."""
+    return [name for name in names if (Path(folder) / name).is_file()]
 
 
 # --- metrics.json -------------------------------------------------------------------------
@@ -282,5 +293,5 @@ def check_steps(metrics: dict, times: np.ndarray, record_every: int, dt: float, 
                              f"(metrics.json, scenario.json) end at {last:g} s: the files are not of the same run")
 
 
-__all__ = ["RUN_FILES", "RunFolderError", "check_introspection", "check_metrics", "check_steps", "check_trajectory",
-           "read_json", "read_npz"]
+__all__ = ["RUN_FILES", "SWEEP_FILES", "RunFolderError", "check_introspection", "check_metrics", "check_steps",
+           "check_trajectory", "present", "read_json", "read_npz"]

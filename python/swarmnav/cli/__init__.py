@@ -13,7 +13,7 @@ from typing import Optional, Sequence
 from . import compare, pictures, runs, sweeps, tune
 from ..interrupts import exit_code, sigterm_as_interrupt
 from ..scenario.errors import printable
-from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, UsageError
+from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, UsageError, os_error_line
 
 __all__ = ["EXIT_FAILED", "EXIT_INTERRUPTED", "EXIT_INVALID", "EXIT_OK", "UsageError", "build_parser", "main"]
 
@@ -50,7 +50,7 @@ def _main(argv: Optional[Sequence[str]]) -> int:
         print("swarmnav: interrupted", file=sys.stderr)
         return exit_code(exc)
     except OSError as exc:  # OutputError (full disk, ...), a missing file, --out naming a file, ...
-        _error(f"swarmnav: error: {exc}")
+        _error(f"swarmnav: error: {os_error_line(exc)}")
         return EXIT_FAILED
     except RuntimeError as exc:  # the engine's NaN guard and friends
         _error(f"swarmnav: run failed: {exc}")

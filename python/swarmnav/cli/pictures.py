@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import UsageError
+from .common import UsageError, os_error_line
 
 
 def _usage_error(message: str) -> UsageError:
@@ -28,7 +28,8 @@ def load_run_dir(run_dir: str):
     except FileNotFoundError as exc:
         raise _usage_error(f"{exc} (make one with `swarmnav run SCENARIO --out DIR`)") from None
     except (ValueError, KeyError, OSError, EOFError) as exc:
-        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        text = os_error_line(exc) if isinstance(exc, OSError) else str(exc) or type(exc).__name__
+        text = text.splitlines()[0] if text else type(exc).__name__
         raise _usage_error(f"{run_dir}: not a readable swarmnav run directory: {text}") from None
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Optional, Sequence
 
 from ..scenario.controller import engine_kinds
-from .common import EXIT_OK, UsageError, add_set, thread_count
+from .common import EXIT_OK, UsageError, add_set, check_out, thread_count
 
 
 def _summary_line(m: dict) -> str:
@@ -42,13 +42,18 @@ def cmd_validate(args) -> int:
 def run_one(scenario_path: str, out: Path, overrides: Sequence[str], *, threads: Optional[int],
             introspection: bool, plot: bool, quiet: bool) -> dict:
     """Runs one scenario into ``out``; on Ctrl-C writes the partial run, then re-raises."""
-    from ..atomic import check_writable_dir, folder_lock
+    from ..atomic import folder_lock
     from ..engine import run
+    from ..run_folder import SWEEP_FILES, present
     from ..scenario import load_scenario
 
     s = load_scenario(scenario_path, overrides)
-    check_writable_dir(out)  # an --out that cannot be written is found now, not after the run
+    check_out(out)  # an --out that cannot be written is found now, not after the run
     with folder_lock(out):  # one writer per run folder: a second run into it at once is refused
+        sweep = present(out, SWEEP_FILES)
+        if sweep:  # the sweep's tables would sit beside a run that is not one of their rows
+            raise UsageError(f"--out {out}: already holds a sweep ({', '.join(sweep)}); a run would mix its files "
+                             "into it: choose another --out")
         try:
             result = run(s, threads=threads, introspection=introspection, progress=None if not quiet else False)
         except KeyboardInterrupt as exc:

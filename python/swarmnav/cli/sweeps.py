@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Optional
 
 from ..interrupts import exit_code
-from .common import EXIT_FAILED, EXIT_OK, UsageError
+from .common import EXIT_FAILED, EXIT_OK, UsageError, check_out
 
 
 def _say(message: str) -> None:
@@ -166,10 +166,8 @@ def _on_executor(args, argv: list, work, *, interrupted: str, stopped: str) -> t
 def cmd_sweep(args) -> int:
     from ..sweeps import load_spec, run_sweep
 
-    from ..atomic import check_writable_dir
-
     spec = load_spec(args.spec)
-    check_writable_dir(args.out)  # now, not after the runs
+    check_out(args.out)  # now, not after the runs
     argv = ["sweep", args.spec, "--out", args.out] + _executor_argv(args)
     runs = len(spec.scenarios) * len(spec.variants) * len(spec.seeds)
     for values in spec.grid.values():

@@ -51,6 +51,7 @@ from pathlib import Path
 from typing import Any, Callable, Optional
 
 from .. import arguments, atomic
+from ..run_folder import present
 from .errors import SweepAborted, SweepError, SweepInterrupted
 from .executors import Executor, Stop, default_workers, executor_for
 from .journal import JOURNAL, Journal, read_journal
@@ -140,6 +141,10 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
     by_key = {r.key: r for r in runs}
     # One sweep per folder at a time: a second one into it would run every run again beside the first.
     with atomic.folder_lock(out, what="sweep"):
+        run_files = present(out, ("metrics.json", "trajectory.npz"))
+        if run_files:  # a run's folder: its files would be read as the sweep's, and the reverse
+            raise SweepError(str(out), (), f"already holds a run ({', '.join(run_files)}); a sweep would mix its "
+                                           "files into it: choose another output folder (--out)")
         journal_path = out / JOURNAL
         if journal_path.is_file() and journal_path.stat().st_size and not resume:
             raise SweepError(str(out), (), f"already holds a sweep ({JOURNAL}); resume it with --resume "

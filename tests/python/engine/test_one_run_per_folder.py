@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import swarmnav
+from swarmnav import cli
 from swarmnav.atomic import OutputError, folder_lock
 from swarmnav.run_folder import RunFolderError
 from support.long_run import LONG_RUN
@@ -99,6 +100,80 @@ def test_two_cli_runs_into_one_folder_at_once_refuse_the_second(tmp_path):
     finally:
         first.kill()
         first.communicate()
+
+
+
+# --- what a kill -9 leaves, and a run beside a sweep ---------------------------------------------
+
+_KILLED_WRITER = """\
+import sys, time
+from swarmnav import atomic
+with atomic.atomic_open(sys.argv[1], "wb") as f:
+    f.write(b"x" * 1_000_000)
+    f.flush()
+    print("writing", flush=True)
+    time.sleep(120)
+"""
+
+
+def _temporaries(folder: Path) -> list:
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".tmp"))
+
+
+def test_a_temporary_left_by_a_killed_writer_goes_with_the_next_write(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    child = subprocess.Popen([sys.executable, "-c", _KILLED_WRITER, str(out / "trajectory.npz")],
+                             stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(REPO / "python")})
+    try:
+        assert child.stdout.readline().strip() == "writing"
+    finally:
+        child.kill()  # SIGKILL: no handler, no cleanup
+        child.communicate()
+    orphans = _temporaries(out)
+    assert len(orphans) == 1 and orphans[0].startswith(".trajectory.npz.")
+    (out / "mine.tmp").write_text("a user's file")  # not the product's temporary name: left alone
+    (out / ".notes.tmp").write_text("a user's file")
+    live = out / f".metrics.json.{os.getpid()}.abcdefgh.tmp"  # a live writer's (this process): left alone
+    live.write_text("being written")
+    _run(duration=1.0).save(out)
+    assert _temporaries(out) == sorted([".notes.tmp", live.name, "mine.tmp"])
+    assert swarmnav.load_run(out).metrics["steps"] > 0
+
+
+def _small_sweep(tmp_path) -> Path:
+    spec = tmp_path / "sweep.yaml"
+    spec.write_text(json.dumps({"scenarios": [str(REPO / "scenarios" / "open-field.yaml")], "seeds": 1,
+                                "overrides": {"world.duration": 1}}))
+    return spec
+
+
+def test_a_run_into_a_sweeps_folder_is_refused(tmp_path, capsys):
+    out = tmp_path / "shared"
+    assert cli.main(["sweep", str(_small_sweep(tmp_path)), "--out", str(out), "--workers", "0", "--quiet"]) == 0
+    before = sorted(p.name for p in out.iterdir())
+    capsys.readouterr()
+    code = cli.main(["run", str(REPO / "scenarios" / "open-field.yaml"), "--out", str(out), "--quiet", "--no-plot",
+                     "--set", "world.duration=1"])
+    err = capsys.readouterr().err
+    assert code == cli.EXIT_INVALID, err
+    assert len(err.strip().splitlines()) == 1
+    assert str(out) in err and "sweep" in err and "rows.jsonl" in err and "another --out" in err
+    assert sorted(p.name for p in out.iterdir()) == before  # nothing of a run went in
+
+
+def test_a_sweep_into_a_runs_folder_is_refused(tmp_path, capsys):
+    out = tmp_path / "shared"
+    _run(duration=1.0).save(out)
+    before = sorted(p.name for p in out.iterdir())
+    for resume in ([], ["--resume"]):
+        code = cli.main(["sweep", str(_small_sweep(tmp_path)), "--out", str(out), "--workers", "0", "--quiet"]
+                        + resume)
+        err = capsys.readouterr().err
+        assert code == cli.EXIT_INVALID, err
+        assert len(err.strip().splitlines()) == 1
+        assert str(out) in err and "metrics.json" in err and "choose another output folder (--out)" in err
+        assert sorted(p.name for p in out.iterdir()) == before
 
 
 # --- reading a folder back ----------------------------------------------------------------------

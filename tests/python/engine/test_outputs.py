@@ -284,7 +284,8 @@ def test_cli_full_disk_is_one_line_and_exit_1(tmp_path, scenario_file, full_disk
     captured = capsys.readouterr()
     assert captured.out == ""
     assert captured.err.splitlines() == [
-        f"swarmnav: error: [Errno {errno.ENOSPC}] cannot write {out / 'trajectory.npz'}: {ENOSPC_TEXT}"
+        f"swarmnav: error: cannot write {out / 'trajectory.npz'}: {ENOSPC_TEXT}; "
+        "free some space or choose another --out"
     ]
     assert listing(out) == {}
 
@@ -306,7 +307,8 @@ def test_cli_picture_on_a_full_disk(tmp_path, scenario_file, full_disk, capsys):
     full_disk("trajectories.png")
     assert cli.main(["run", str(scenario_file), "--out", str(out), "--quiet"]) == cli.EXIT_FAILED
     err = capsys.readouterr().err
-    assert err.splitlines() == [f"swarmnav: error: [Errno {errno.ENOSPC}] cannot write {out / 'trajectories.png'}: {ENOSPC_TEXT}"]
+    assert err.splitlines() == [f"swarmnav: error: cannot write {out / 'trajectories.png'}: {ENOSPC_TEXT}; "
+                                "free some space or choose another --out"]
     files = listing(out)
     assert sorted(files) == ["metrics.json", "scenario.json", "trajectory.npz"]  # the run itself is complete
     assert json.loads(files["metrics.json"])["interrupted"] is False
@@ -319,6 +321,49 @@ def test_cli_out_naming_a_file_is_a_clean_error(tmp_path, scenario_file, capsys)
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and err.startswith("swarmnav: error: ") and "Traceback" not in err
     assert out.read_text() == "not a folder"
+
+
+
+@pytest.mark.parametrize("below", [False, True])
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_cli_out_at_or_below_a_file_says_so_in_words(tmp_path, scenario_file, capsys, command, below):
+    taken = tmp_path / "somefile.txt"
+    taken.write_text("not a folder")
+    out = taken / "run" if below else taken
+    if command == "run":
+        argv = ["run", str(scenario_file), "--out", str(out), "--quiet", "--no-plot"]
+    else:
+        spec = tmp_path / "sweep.yaml"
+        spec.write_text(json.dumps({"scenarios": [str(scenario_file)], "seeds": 1}))
+        argv = ["sweep", str(spec), "--out", str(out), "--workers", "0", "--quiet"]
+    assert cli.main(argv) == cli.EXIT_FAILED
+    assert capsys.readouterr().err.splitlines() == [
+        f"swarmnav: error: --out {out}: {taken} is a file, not a folder; choose another --out"]
+    assert taken.read_text() == "not a folder"
+
+
+def test_cli_picture_out_below_a_file_says_so_in_words(tmp_path, scenario_file, capsys):
+    run = tmp_path / "run"
+    assert cli.main(["run", str(scenario_file), "--out", str(run), "--quiet", "--no-plot"]) == cli.EXIT_OK
+    taken = tmp_path / "somefile.txt"
+    taken.write_text("not a folder")
+    assert cli.main(["plot", str(run), "--out", str(taken / "t.png")]) == cli.EXIT_FAILED
+    assert capsys.readouterr().err.splitlines() == [
+        f"swarmnav: error: cannot write {taken / 't.png'}: {taken} is a file, not a folder; choose another --out"]
+
+
+@pytest.mark.parametrize("exc,line", [
+    (FileNotFoundError(errno.ENOENT, os.strerror(errno.ENOENT), "runs/x"), "runs/x: No such file or directory"),
+    (OSError(errno.EIO, os.strerror(errno.EIO)), os.strerror(errno.EIO)),
+    (OSError("[Errno 5] a message that quotes one"), "a message that quotes one"),
+])
+def test_cli_prints_no_errno_prefix_for_any_os_error(monkeypatch, capsys, exc, line):
+    def fail(args):
+        raise exc
+
+    monkeypatch.setattr(cli.runs, "cmd_validate", fail)  # build_parser() registers it anew
+    assert cli.main(["validate", "x.yaml"]) == cli.EXIT_FAILED
+    assert capsys.readouterr().err.splitlines() == [f"swarmnav: error: {line}"]
 
 
 # --- what a successful command writes and says (issue 2: CLI exit codes and outputs) -------------
