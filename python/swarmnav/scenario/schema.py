@@ -275,7 +275,7 @@ class Scenario(_Model):
 
     @field_validator("doors")
     @classmethod
-    def _door_names_differ(cls, doors):
+    def _door_names_differ(cls, doors: list[Door]) -> list[Door]:
         seen: set[str] = set()
         for door in doors:
             if door.name in seen:
