@@ -56,14 +56,16 @@ std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vecto
   lines.clear();
   const double margin = s.margin * p.radius + p.sensing_margin;
   const double a = p.max_acceleration;
-  // A ray hit at least this far beyond the margin permits max_speed: its line can never bind.
-  const double free_gap = p.max_speed * (1.5 * p.dt + p.lag) + (a > 0 ? p.max_speed * p.max_speed / (2 * a) : 0.0);
-  // Between two rays the surface is not seen: a corner pointing at the robot can stand up to about a
-  // ray spacing's arc (d·2π/rays) nearer than the hits beside it, so each hit counts that much nearer.
-  const double unseen = unseenShare(p.rays);
   // Braking straight, as the robot stops when several things are near at once, slows its approach
   // to each of them at a·c/|v| only: its braking distance towards each is c·|v|/(2a), not c²/(2a).
   const double speed = p.velocity.norm();
+  // A gap at least this wide permits max_speed under both braking models: its line can never bind
+  // (the believed speed may be above max_speed, with velocity noise).
+  const double free_gap =
+      p.max_speed * (1.5 * p.dt + p.lag) + (a > 0 ? p.max_speed * std::max(p.max_speed, speed) / (2 * a) : 0.0);
+  // Between two rays the surface is not seen: a corner pointing at the robot can stand up to about a
+  // ray spacing's arc (d·2π/rays) nearer than the hits beside it, so each hit counts that much nearer.
+  const double unseen = unseenShare(p.rays);
   auto approach = [&](double gap) {
     const double c = brakingApproachSpeed(gap, p.dt, a, p.lag);
     if (a <= 0 || gap <= 0) return c;

@@ -123,8 +123,9 @@ def _temporaries(folder: Path) -> list:
 def test_a_temporary_left_by_a_killed_writer_goes_with_the_next_write(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
+    # The child imports swarmnav as this process does (the installed package, or PYTHONPATH's).
     child = subprocess.Popen([sys.executable, "-c", _KILLED_WRITER, str(out / "trajectory.npz")],
-                             stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(REPO / "python")})
+                             stdout=subprocess.PIPE, text=True)
     try:
         assert child.stdout.readline().strip() == "writing"
     finally:
