@@ -51,6 +51,7 @@ from pathlib import Path
 from typing import Any, Callable, Optional
 
 from .. import arguments, atomic
+from ..atomic import in_words
 from ..run_folder import present
 from .errors import SweepAborted, SweepError, SweepInterrupted
 from .executors import Executor, Stop, default_workers, executor_for
@@ -182,6 +183,7 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
                        smoothing=0.05, disable=None if progress is None else False)
         counts = collections.Counter(r.get("status") for k, r in finished.items() if k in by_key)
         engine_time = [0.0]
+        journal_failed = []  # the journal could not be written (a full disk): the sweep stops
         # The tables need pandas and pyarrow at the end: import them while the runs go.
         importer = threading.Thread(target=_import_table_modules, name="swarmnav-sweep-imports", daemon=True)
 
@@ -190,7 +192,11 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
             if run_.key in finished:  # cannot happen with one emit per future; never write a key twice
                 return
             row = journal_row(run_, result)
-            journal.append(row)
+            try:
+                journal.append(row)
+            except OSError as exc:  # what is in the journal stays; --resume runs the rest
+                journal_failed.append(exc)
+                raise SweepAborted(f"cannot write {journal_path}: {in_words(exc, journal_path)}") from None
             finished[run_.key] = row
             counts[row["status"]] += 1
             engine_time[0] += row.get("wall_time") or 0.0
@@ -215,7 +221,14 @@ def run_sweep(spec: Any, out: str | os.PathLike, *, workers: Optional[int] = Non
                 if bar is not None:
                     bar.close()
                 rows = [_row_from_journal(finished[r.key], r) for r in runs if r.key in finished]
-                df, summary = write_outputs(out, rows, list(spec.grid))
+                try:
+                    df, summary = write_outputs(out, rows, list(spec.grid))
+                except OSError:
+                    if not journal_failed:
+                        raise
+                    # The disk that refused the journal refuses the tables too: the abort above
+                    # says what happened, and --resume writes the tables once there is room.
+                    df, summary = None, None
             interrupted = stop.requested
         outcome = Outcome(table=df, summary=summary, planned=len(runs), ran=len(finished) - initial,
                           reused=reused, stale=stale, elapsed=time.perf_counter() - started, interrupted=interrupted,
