@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "swarmnav/actuator_response.hpp"
+
 namespace swarmnav {
 namespace {
 
@@ -26,15 +28,13 @@ bool permitted(const std::vector<OrcaLine>& lines, const Vec2& v) {
   return true;
 }
 
-/// The lag's one-step factor 1 − e^(−dt/τ) (1 without a lag), as the actuator applies it.
-double lagFactor(double dt, double lag) { return lag > 0 ? -std::expm1(-dt / lag) : 1.0; }
-
 /// What the actuator makes of `command` in one step (engine/actuation.cpp, without its noise).
 Vec2 actuated(const Perception& p, const Vec2& command) {
-  Vec2 change = (command - p.velocity) * lagFactor(p.dt, p.lag);
-  if (p.max_acceleration > 0) change = clampNorm(change, p.max_acceleration * p.dt);
-  return clampNorm(p.velocity + change, p.max_speed);
+  return clampNorm(laggedAndLimited(p.velocity, command, p.dt, p.lag, p.max_acceleration), p.max_speed);
 }
+
+/// The free space kept beyond contact: the settings' margin in radii plus the record's noise allowance, m.
+double keptFree(const Perception& p, const SafetySettings& s) { return s.margin * p.radius + p.sensing_margin; }
 
 /// The share of a hit's distance that a corner between two rays can stand nearer (one ray spacing).
 double unseenShare(int rays) { return std::min(2 * M_PI / std::max(rays, 3), kMaxUnseen); }
@@ -54,7 +54,7 @@ double brakingApproachSpeed(double gap, double dt, double a, double lag) {
 
 std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vector<OrcaLine>& lines) {
   lines.clear();
-  const double margin = s.margin * p.radius + p.sensing_margin;
+  const double margin = keptFree(p, s);
   const double a = p.max_acceleration;
   // Braking straight, as the robot stops when several things are near at once, slows its approach
   // to each of them at a·c/|v| only: its braking distance towards each is c·|v|/(2a), not c²/(2a).
@@ -99,7 +99,7 @@ std::size_t safetyLines(const Perception& p, const SafetySettings& s, std::vecto
 double sightSpeed(const Perception& p, const SafetySettings& s) {
   // A robot first seen at the vision radius, of this robot's size, may be coming at the same speed:
   // the closing speed then, twice this, must be one that the two, both braking, can stop from.
-  const double margin = s.margin * p.radius + p.sensing_margin;
+  const double margin = keptFree(p, s);
   const double gap = p.vision_radius - 2 * p.radius - margin;
   const double closing = brakingApproachSpeed(gap, p.dt, 2 * p.max_acceleration, p.lag);
   // An obstacle face min_width wide falls between two rays until it is nearer than min_width over
@@ -158,7 +158,7 @@ Vec2 safeForce(const Perception& p, const Vec2& force, const SafetySettings& s, 
   if (outcome) *outcome = o;
   if (!o.changed) return force;
   // The command whose lagged step lands on v_safe (a lag moves only a fraction of the way).
-  return (o.velocity - p.velocity) / (p.dt * lagFactor(p.dt, p.lag));
+  return (o.velocity - p.velocity) / (p.dt * lagShare(p.dt, p.lag));
 }
 
 SpeedRange permittedSpeedsAlong(const std::vector<OrcaLine>& lines, const Vec2& h, double max_speed) {

@@ -3,15 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "swarmnav/actuator_response.hpp"
+
 namespace swarmnav {
 
 Vec2 actuate(const ActuationDef& m, const RobotDraws* draws, const Vec2& p, const Vec2& u, double dt, double vmax) {
   const Vec2 command = clampNorm(p + u * dt, vmax);
   if (!m.any()) return command;
-  Vec2 change = command - p;
-  if (m.lag > 0) change *= -std::expm1(-dt / m.lag);  // 1 − e^(−dt/τ), exact for a constant command
-  if (m.max_acceleration > 0) change = clampNorm(change, m.max_acceleration * dt);
-  Vec2 v = p + change;
+  Vec2 v = laggedAndLimited(p, command, dt, m.lag, m.max_acceleration);  // the safety layer predicts this
   if (m.velocity_noise > 0 && draws) {
     const auto z = draws->normals(Stream::ActuationVelocity, 0);
     v += m.velocity_noise * Vec2(z.z0, z.z1);
