@@ -3,6 +3,13 @@
 #include <cmath>
 
 namespace swarmnav {
+namespace {
+
+/// A neighbour `length` from the target may still be coming, as far as a robot `own` from it can
+/// tell: it is outside the goal disc and more than 0.5 m farther out.
+bool fartherOut(const Perception& p, double own, double length) { return length > own + 0.5 && length > p.goal_radius; }
+
+}  // namespace
 
 Vec2 laneYield(const Perception& p, double lane) {
   Vec2 aside = Vec2::Zero();
@@ -12,8 +19,7 @@ Vec2 laneYield(const Perception& p, double lane) {
     const Vec2 qj = p.position + nb.offset;
     const Vec2 seg = p.target - qj;
     const double length = seg.norm();
-    // Only for a robot still outside the goal disc and farther out than this one (nobodyComing's rule).
-    if (length <= own + 0.5 || length <= p.goal_radius) continue;
+    if (!fartherOut(p, own, length)) continue;
     const Vec2 u = seg / length;
     const Vec2 rel = -nb.offset;  // this robot seen from the neighbour
     const double s = rel.dot(u);
@@ -33,7 +39,7 @@ bool nobodyComing(const Perception& p) {
   for (const auto& nb : p.neighbours) {
     const Vec2 to_target = p.target - (p.position + nb.offset);
     const double length = to_target.norm();
-    if (length <= own + 0.5 || length <= p.goal_radius) continue;
+    if (!fartherOut(p, own, length)) continue;
     if ((p.velocity + nb.relative_velocity).dot(to_target) > 0.1 * length) return false;
   }
   return true;
