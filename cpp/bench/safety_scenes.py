@@ -44,8 +44,7 @@ def run_scene(job: tuple[int, int, float, bool, float]) -> dict:
         return {"index": index, "name": doc["name"], "skipped": str(e).splitlines()[0]}
     m = swarmnav.run(scenario, threads=1, progress=False).metrics
     contacts = m["collisions"]["robot_robot"] + m["collisions"]["robot_obstacle"]
-    clearance = min(v for v in m["min_clearance"].values() if v is not None) if any(
-        v is not None for v in m["min_clearance"].values()) else float("inf")
+    clearance = min((v for v in m["min_clearance"].values() if v is not None), default=float("inf"))
     return {"index": index, "name": doc["name"], "controller": doc["controller"]["kind"],
             "robot": doc["robot"], "acceleration": doc.get("actuation", {}).get("max_acceleration"),
             "contacts": contacts, "clearance": clearance, "arrived": m["arrived"], "robots": m["robots"]}
